@@ -1,0 +1,144 @@
+"""Checks BT.CPP does not do: data flow, dead branches, size and depth.
+
+These run after the BT.CPP-equivalent checks pass:
+
+* G201 (warning) a ``{key}`` is read by an input port before any node earlier
+  in tick order writes it (output ports, ``SetBlackboard``, ``Script``
+  assignments, SubTree remappings), so it must come from outside the tree;
+* G202 (error) an output port is bound to a literal, so BT.CPP's ``setOutput``
+  fails at run time;
+* G203 (warning) children after an always-succeeding child of a Fallback, or
+  after an always-failing child of a Sequence, can never be ticked;
+* G204 / G205 (error) the tree is deeper or larger than the configured limits.
+
+The call graph between trees is a networkx graph (cycles are the validator's
+V108); data flow follows BT.CPP's pre-order tick order inside each tree.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Iterable
+
+from ..errors import Diagnostic, error, warning
+from ..palette import NodeModel, Palette
+from ..porttypes import blackboard_key
+from ..tree.model import Document, Node
+
+_SEQUENCES = {"Sequence", "SequenceWithMemory", "AsyncSequence", "ReactiveSequence"}
+_FALLBACKS = {"Fallback", "AsyncFallback", "ReactiveFallback"}
+_ALWAYS_SUCCEEDS = {"AlwaysSuccess", "ForceSuccess"}
+_ALWAYS_FAILS = {"AlwaysFailure", "ForceFailure"}
+_SCRIPT_ASSIGN_RE = re.compile(r"(@?[A-Za-z_][A-Za-z0-9_]*)\s*(?::=|\+=|-=|\*=|/=|=(?!=))")
+
+
+def _key(name: str) -> str:
+    return name.lstrip("@")
+
+
+def _model(palette: Palette, models: dict, type_id: str | None) -> NodeModel | None:
+    if type_id is None:
+        return None
+    return palette.get(type_id) or models.get(type_id)
+
+
+def node_reads_writes(node: Node, model: NodeModel | None) -> tuple[set[str], set[str]]:
+    """Blackboard keys this node reads and writes (without following SubTrees)."""
+    reads: set[str] = set()
+    writes: set[str] = set()
+    if node.is_subtree:
+        for attr, value in node.port_attributes().items():
+            key = blackboard_key(value)
+            if key:
+                writes.add(_key(key))  # direction unknown: a remapping may be written inside
+        return reads, writes
+    for attr, value in node.attributes.items():
+        if attr.startswith("_") and attr != "_autoremap":
+            for match in _SCRIPT_ASSIGN_RE.finditer(value):
+                writes.add(_key(match.group(1)))
+    if model is None:
+        return reads, writes
+    for attr, value in node.port_attributes().items():
+        port = model.ports.get(attr)
+        if port is None:
+            continue
+        key = attr if value == "=" else blackboard_key(value)
+        if model.name == "SetBlackboard" and attr == "output_key":
+            writes.add(_key(key or value))
+            continue
+        if model.name == "Script" and attr == "code":
+            writes.update(_key(m.group(1)) for m in _SCRIPT_ASSIGN_RE.finditer(value))
+            continue
+        if key is None:
+            continue
+        if port.is_output:
+            writes.add(_key(key))
+        elif port.is_input:
+            reads.add(_key(key))
+    return reads, writes
+
+
+def check_document(doc: Document, palette: Palette, models: dict, options, main_tree: str | None) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    source = doc.source
+    provided: dict[str, set[str] | None] = {}
+    for tree in doc.trees:
+        for node, _ in tree.walk():
+            if node.is_subtree:
+                target = node.type_id
+                if node.attributes.get("_autoremap", "false").lower() in ("true", "1"):
+                    provided[target] = None  # sees every key of its parent
+                elif provided.get(target, set()) is not None:
+                    provided.setdefault(target, set()).update(node.port_attributes())
+    for tree in doc.trees:
+        tree_id = tree.id or "BehaviorTree"
+        if tree_id != main_tree and provided.get(tree_id, set()) is None:
+            inputs: set[str] | None = None
+        else:
+            inputs = set(provided.get(tree_id) or ())
+        written: set[str] = set()
+        reported: set[str] = set()
+        count = 0
+        for node, path in tree.walk():
+            count += 1
+            depth = path.count("/")
+            if depth > options.max_depth:
+                out.append(error("G204", f"nested {depth} deep, over the limit of {options.max_depth}",
+                                 file=source, line=node.line, path=path))
+                return out
+            model = _model(palette, models, node.type_id)
+            reads, writes = node_reads_writes(node, model)
+            if inputs is not None:
+                for key in sorted(reads - written - inputs - reported):
+                    reported.add(key)
+                    out.append(warning("G201", f"{{{key}}} is read before any node of tree {tree_id!r} writes it",
+                                       file=source, line=node.line, path=path))
+            written |= writes
+            if model is not None and not node.is_subtree:
+                for attr, value in node.port_attributes().items():
+                    port = model.ports.get(attr)
+                    if port is not None and port.direction == "output" and value != "=" and blackboard_key(value) is None:
+                        out.append(error("G202", f"output port {model.name}.{attr} is bound to the literal {value!r}",
+                                         file=source, line=node.line, path=path))
+            out.extend(_unreachable(node, path, source))
+        if count > options.max_nodes:
+            out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
+                             file=source, line=tree.line))
+    return out
+
+
+def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnostic]:
+    type_id = node.type_id
+    if type_id in _FALLBACKS:
+        stoppers, outcome = _ALWAYS_SUCCEEDS, "always succeeds"
+    elif type_id in _SEQUENCES:
+        stoppers, outcome = _ALWAYS_FAILS, "always fails"
+    else:
+        return ()
+    for index, child in enumerate(node.children[:-1]):
+        if child.type_id in stoppers:
+            dead = len(node.children) - index - 1
+            return (warning("G203", f"child {index + 1} ({child.type_id}) {outcome}, so the {dead} child"
+                                    f"{'ren' if dead > 1 else ''} after it in {type_id} can never run",
+                            file=source, line=child.line, path=path),)
+    return ()
