@@ -243,10 +243,11 @@ def _port_from_yaml(node_name: str, port_name, spec, source: str | None, line: i
         if required:
             problems.append(error("P004", f"{where} is both required and given a default ({default!r})",
                                   file=source, line=spec.line_of("default")))
-        if direction == "input":
-            reason = porttypes.check_literal(default, type_name, values, spec.get("cpp_type"))
-            if reason and not porttypes.is_blackboard_pointer(default):
-                problems.append(error("P006", f"{where}: default {reason}", file=source, line=spec.line_of("default")))
+        if type_name == "enum" and default not in values:
+            problems.append(error("P006", f"{where}: default {default!r} is not one of {', '.join(values)}",
+                                  file=source, line=spec.line_of("default")))
+        # Other defaults are not type-checked: TreeNodesModel files document C++
+        # defaults such as `numeric_limits<double>::infinity()` as text.
     description = spec.get("description", "")
     cpp_type = spec.get("cpp_type")
     return PortModel(str(port_name), direction, type_name, values, required, default,
@@ -317,7 +318,7 @@ def palette_from_data(data, source: str | None = None, *, builtin: bool = False)
     builtin_names = set() if builtin else _builtin_names()
     for name, spec in raw_nodes.items():
         line = raw_nodes.line_of(name) if isinstance(raw_nodes, SpecMap) else None
-        if name in builtin_names:
+        if name in builtin_names and not name_problem(str(name)):
             problems.append(error("P008", f"{name!r} is a BehaviorTree.CPP built-in node", file=source, line=line))
             continue
         node = _node_from_yaml(name, spec, source, line, builtin, problems)

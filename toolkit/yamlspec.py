@@ -42,9 +42,12 @@ def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> SpecMap:
     result.line = node.start_mark.line + 1
     result.key_lines = {}
     for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if not isinstance(key, (str, int, float, bool)) or isinstance(key, bool):
-            key = str(key)
+        # Keys are names in every spec: take the text as written, so that YAML 1.1
+        # does not turn a port called `on`, `off`, `yes` or `no` into a boolean.
+        if isinstance(key_node, yaml.ScalarNode):
+            key = key_node.value
+        else:
+            key = str(loader.construct_object(key_node, deep=True))
         line = key_node.start_mark.line + 1
         if key in result:
             raise BtgenError(error(

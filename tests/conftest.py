@@ -1,0 +1,53 @@
+"""Shared fixtures: the real corpora in ../shared/corpus and small palettes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from toolkit.palette import Palette, find_palette, load_palette, palette_from_data
+from toolkit.yamlspec import load_yaml_text
+
+REPO = Path(__file__).resolve().parents[1]
+CORPUS = REPO.parent / "shared" / "corpus"
+
+
+def corpus(*parts: str) -> Path:
+    path = CORPUS.joinpath(*parts)
+    if not path.exists():
+        pytest.fail(f"corpus missing: {path} (tests read ../shared/corpus beside the repository)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def nav2_dir() -> Path:
+    return corpus("nav2")
+
+
+@pytest.fixture(scope="session")
+def nav2_palette(nav2_dir) -> Palette:
+    return load_palette(nav2_dir / "nav2_tree_nodes.xml")
+
+
+@pytest.fixture(scope="session")
+def mobile_base() -> Palette:
+    return find_palette("mobile_base")
+
+
+@pytest.fixture(scope="session")
+def manipulator() -> Palette:
+    return find_palette("tabletop_manipulator")
+
+
+def small_palette(text: str) -> Palette:
+    return palette_from_data(load_yaml_text(text, "test.yaml"), "test.yaml")
+
+
+def doc(body: str, root_attrs: str = 'BTCPP_format="4"') -> str:
+    """A one-file document around ``body`` (BehaviorTree elements)."""
+    return f"<root {root_attrs}>\n{body}\n</root>\n"
+
+
+def tree(node_xml: str, tree_id: str = "Main") -> str:
+    return doc(f'<BehaviorTree ID="{tree_id}">\n{node_xml}\n</BehaviorTree>')
