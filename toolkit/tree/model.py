@@ -103,6 +103,8 @@ class Document:
     others: list[Element] = field(default_factory=list)
     source: str | None = field(default=None, compare=False)
     line: int | None = field(default=None, compare=False)
+    #: element children of <root> as written (BT.CPP's rule for tree IDs counts them all)
+    root_children: int = field(default=0, compare=False)
 
     @property
     def format(self) -> str | None:

@@ -39,6 +39,7 @@ def document_from_element(root: etree._Element, source: str | None = None) -> Do
                                file=source, line=root.sourceline))
     doc = Document(_attributes(root), source=source, line=root.sourceline)
     for child in _elements(root):
+        doc.root_children += 1
         if child.tag == "BehaviorTree":
             doc.trees.append(TreeDef(child.get("ID"), [_node(c) for c in _elements(child)],
                                      _attributes(child), child.sourceline))

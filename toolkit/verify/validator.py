@@ -122,7 +122,7 @@ class _Checker:
                       include.line)
         if not doc.trees:
             self.err("V115", "the document defines no <BehaviorTree>", doc.line)
-        root_children = len(doc.trees) + len(doc.others) + len(doc.includes) + (1 if doc.models else 0)
+        root_children = doc.root_children or len(doc.trees)
         seen: dict[str, int | None] = {}
         for tree in doc.trees:
             self.check_tree_header(tree, root_children, seen)

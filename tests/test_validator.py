@@ -1,0 +1,226 @@
+"""The inference-time validator: one test per diagnostic, and the Nav2 corpus."""
+
+from __future__ import annotations
+
+import pytest
+
+from toolkit.verify.validator import ValidationOptions, validate_file, validate_text
+
+from .conftest import doc, small_palette, tree
+
+PALETTE = small_palette("""
+palette: test
+nodes:
+  MoveTo:
+    kind: action
+    ports:
+      location: {type: location, required: true}
+      speed: {type: double, default: 0.5}
+  Plan:
+    kind: action
+    ports:
+      goal: {required: true}
+      path: {direction: output, type: Path}
+      planner: {type: {enum: [AStar, Dijkstra]}, default: AStar}
+  Follow:
+    kind: action
+    ports:
+      path: {type: Path, required: true}
+  IsDoorOpen:
+    kind: condition
+  Recovery:
+    kind: control
+    children: 2
+""")
+
+
+def check(text: str, **options):
+    return validate_text(text, PALETTE, source="t.xml", options=ValidationOptions(**options))
+
+
+def codes(text: str, **options) -> list[str]:
+    return check(text, **options).codes()
+
+
+def error_codes(text: str, **options) -> list[str]:
+    return [d.code for d in check(text, **options).errors]
+
+
+def test_valid_tree_has_no_diagnostics():
+    text = tree('<Sequence><Plan goal="dock" path="{p}"/><Follow path="{p}"/><MoveTo location="dock"/></Sequence>')
+    report = check(text)
+    assert report.valid and report.diagnostics == []
+
+
+def test_unknown_node_with_suggestion_line_and_path():
+    report = check(tree('<Sequence>\n<MoveT location="dock"/>\n</Sequence>'))
+    (diag,) = report.errors
+    assert diag.code == "V101" and diag.line == 4 and diag.path == "Main/Sequence/MoveT"
+    assert "MoveTo" in diag.format()
+
+
+def test_v3_node_names_are_unknown_in_v4():
+    report = check(tree('<SequenceStar><AlwaysSuccess/></SequenceStar>'))
+    assert report.codes() == ["V101"] and "SequenceWithMemory" in report.errors[0].message
+
+
+def test_unknown_port():
+    assert error_codes(tree('<MoveTo location="dock" sped="1"/>')) == ["V102"]
+    assert error_codes(tree('<Sequence foo="1"><AlwaysSuccess/></Sequence>')) == ["V102"]
+
+
+def test_missing_required_port():
+    assert error_codes(tree('<MoveTo/>')) == ["V103"]
+    assert error_codes(tree('<Repeat><AlwaysSuccess/></Repeat>')) == ["V103"]
+
+
+@pytest.mark.parametrize("node,code", [
+    ('<MoveTo location="dock" speed="fast"/>', "V104"),
+    ('<Repeat num_cycles="2.5x"><AlwaysSuccess/></Repeat>', "V104"),
+    ('<Sleep msec="-5"/>', "V104"),
+    ('<RunOnce then_skip="yes"><AlwaysSuccess/></RunOnce>', "V104"),
+    ('<Plan goal="x" planner="BFS"/>', "V104"),
+    ('<Precondition if="a" else="MAYBE"><AlwaysSuccess/></Precondition>', "V104"),
+])
+def test_values_not_convertible(node, code):
+    assert error_codes(tree(node)) == [code]
+
+
+def test_pointers_and_equals_are_not_type_checked():
+    assert check(tree('<Sequence><Script code="n := 3"/><Repeat num_cycles="{n}"><AlwaysSuccess/></Repeat>'
+                      '</Sequence>')).valid
+
+
+@pytest.mark.parametrize("node", [
+    '<Inverter><AlwaysSuccess/><AlwaysSuccess/></Inverter>',
+    '<Inverter/>',
+    '<Sequence/>',
+    '<AlwaysSuccess><AlwaysFailure/></AlwaysSuccess>',
+    '<IfThenElse><AlwaysSuccess/></IfThenElse>',
+    '<WhileDoElse><AlwaysSuccess/><AlwaysSuccess/><AlwaysSuccess/><AlwaysSuccess/></WhileDoElse>',
+    '<Switch2 variable="{v}" case_1="a"><AlwaysSuccess/><AlwaysSuccess/></Switch2>',
+    '<TryCatch><AlwaysSuccess/></TryCatch>',
+    '<Recovery><AlwaysSuccess/></Recovery>',
+])
+def test_wrong_child_counts(node):
+    assert "V105" in error_codes(tree(node))
+
+
+def test_behavior_tree_needs_one_child():
+    assert error_codes(doc('<BehaviorTree ID="Main"><AlwaysSuccess/><AlwaysSuccess/></BehaviorTree>')) == ["V105"]
+
+
+def test_parallel_thresholds():
+    assert error_codes(tree('<Parallel success_count="3"><AlwaysSuccess/><AlwaysSuccess/></Parallel>')) == ["V118"]
+    assert error_codes(tree('<Parallel failure_count="-4"><AlwaysSuccess/><AlwaysSuccess/></Parallel>')) == []
+    assert error_codes(tree('<ParallelAll max_failures="5"><AlwaysSuccess/></ParallelAll>')) == ["V118"]
+    assert check(tree('<Parallel success_count="-1" failure_count="2"><AlwaysSuccess/><AlwaysSuccess/>'
+                      '</Parallel>')).valid
+
+
+def test_tree_ids():
+    two = '<BehaviorTree><AlwaysSuccess/></BehaviorTree><BehaviorTree ID="B"><AlwaysSuccess/></BehaviorTree>'
+    assert "V106" in error_codes(doc(two))
+    dup = '<BehaviorTree ID="A"><AlwaysSuccess/></BehaviorTree><BehaviorTree ID="A"><AlwaysFailure/></BehaviorTree>'
+    assert "V107" in error_codes(doc(dup, 'BTCPP_format="4" main_tree_to_execute="A"'))
+    assert error_codes(tree('<AlwaysSuccess/>', tree_id="Sequence")) == ["V114"]
+    # One tree without ID is fine, as in BT.CPP.
+    assert check(doc('<BehaviorTree><AlwaysSuccess/></BehaviorTree>')).valid
+    # ...but not beside a TreeNodesModel: BT.CPP counts every child of <root>.
+    assert "V106" in error_codes(doc('<BehaviorTree><AlwaysSuccess/></BehaviorTree><TreeNodesModel/>'))
+
+
+def test_subtrees_cycles_and_main_tree():
+    attrs = 'BTCPP_format="4" main_tree_to_execute="A"'
+    cycle = ('<BehaviorTree ID="A"><SubTree ID="B"/></BehaviorTree>'
+             '<BehaviorTree ID="B"><Sequence><SubTree ID="A"/></Sequence></BehaviorTree>')
+    assert error_codes(doc(cycle, attrs)) == ["V108"]
+    assert error_codes(doc('<BehaviorTree ID="A"><SubTree ID="Nope"/></BehaviorTree>', attrs)) == ["V109"]
+    two = '<BehaviorTree ID="A"><AlwaysSuccess/></BehaviorTree><BehaviorTree ID="B"><AlwaysSuccess/></BehaviorTree>'
+    assert error_codes(doc(two)) == ["V111"]
+    assert error_codes(doc(two, 'BTCPP_format="4" main_tree_to_execute="C"')) == ["V111"]
+    assert check(doc(two), main_tree="B").valid
+    assert "G206" in codes(doc(two, attrs))
+    remap = ('<BehaviorTree ID="A"><SubTree ID="B" target="{t}" _autoremap="true"/></BehaviorTree>'
+             '<BehaviorTree ID="B"><MoveTo location="{target}"/></BehaviorTree>')
+    assert check(doc(remap, attrs)).valid
+    assert error_codes(doc(remap.replace('"true"', '"maybe"'), attrs)) == ["V104"]
+
+
+def test_format_attribute():
+    assert codes(doc('<BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree>', "")) == ["V110"]
+    assert codes(doc('<BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree>', 'BTCPP_format="3"')) == ["V113"]
+    assert check(doc('<BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree>', "")).valid
+
+
+def test_reserved_attribute_misuse():
+    assert error_codes(tree('<MoveTo ID="x" location="dock"/>')) == ["V112"]
+    assert codes(tree('<MoveTo location="dock" _autoremap="true"/>')) == ["V112"]
+    assert error_codes(tree('<Action location="dock"/>')) == ["V114"]
+    assert error_codes(tree('<MoveTo location="dock" _skipIf=""/>')) == ["V121"]
+    assert check(tree('<MoveTo location="dock" _skipIf="done" _onSuccess="done := true" name="go"/>')).valid
+    assert codes(tree('<SubTree ID="Main" __shared_blackboard="true"/>')).count("V120") == 1
+
+
+def test_explicit_form_kind_mismatch_is_a_warning():
+    report = check(tree('<Condition ID="MoveTo" location="dock"/>'))
+    assert report.valid and report.codes() == ["V117"]
+
+
+def test_action_list_from_the_prompt():
+    text = tree('<Sequence><MoveTo location="dock"/><IsDoorOpen/></Sequence>')
+    assert error_codes(text, actions=frozenset({"MoveTo"})) == ["V116"]
+    assert check(text, actions=frozenset({"MoveTo", "IsDoorOpen"})).valid
+
+
+def test_graph_checks():
+    assert codes(tree('<Follow path="{p}"/>')) == ["G201"]
+    assert codes(tree('<Sequence><Plan goal="a" path="{p}"/><Follow path="{p}"/></Sequence>')) == []
+    assert error_codes(tree('<Plan goal="a" path="literal"/>')) == ["G202"]
+    assert codes(tree('<Fallback><AlwaysSuccess/><MoveTo location="a"/></Fallback>')) == ["G203"]
+    assert codes(tree('<Sequence><ForceFailure><AlwaysSuccess/></ForceFailure><MoveTo location="a"/></Sequence>')) \
+        == ["G203"]
+    deep = "<Inverter>" * 10 + "<AlwaysSuccess/>" + "</Inverter>" * 10
+    assert error_codes(tree(deep), max_depth=5) == ["G204"]
+    wide = "<Sequence>" + "<AlwaysSuccess/>" * 30 + "</Sequence>"
+    assert error_codes(tree(wide), max_nodes=10) == ["G205"]
+    assert codes(tree('<Follow path="{p}"/>'), graph_checks=False) == []
+
+
+def test_extraction_is_reported():
+    answer = "Here you go:\n```xml\n" + tree('<MoveTo location="dock"/>') + "```"
+    strict = check(answer)
+    assert not strict.valid and strict.codes() == ["X008"]
+    lenient = check(answer, extract=True)
+    assert lenient.valid and lenient.extracted and lenient.codes() == ["X008"]
+    assert check("no tree here").codes() == ["X007"]
+
+
+def test_hostile_text_is_not_rescued_by_extraction():
+    text = '<!DOCTYPE r [<!ENTITY x "y">]>' + tree('<MoveTo location="dock"/>')
+    assert check(text, extract=True).codes() == ["X002"]
+
+
+def test_report_json_shape():
+    data = check(tree('<MoveTo/>')).to_dict()
+    assert data["valid"] is False and data["file"] == "t.xml"
+    (err,) = data["errors"]
+    assert set(err) >= {"code", "message", "line", "path", "hint", "severity"}
+
+
+# ---------------------------------------------------------------- Nav2 corpus
+def test_nav2_shipped_trees(nav2_palette, nav2_dir):
+    results = {p.name: validate_file(p, nav2_palette) for p in sorted(nav2_dir.glob("*.xml"))
+               if p.name != "nav2_tree_nodes.xml"}
+    assert len(results) == 16
+    invalid = {name: r for name, r in results.items() if not r.valid}
+    assert list(invalid) == ["application_example.xml"]
+    (diag,) = invalid["application_example.xml"].errors
+    assert diag.code == "V101" and "'inverter'" in diag.message and "Inverter" in diag.format()
+
+
+def test_world_binding_rejects_unknown_locations(mobile_base):
+    bound = mobile_base.bind({"location": ["dock", "packing"]})
+    bad = validate_text(tree('<MoveTo location="kitchen"/>'), bound)
+    assert [d.code for d in bad.errors] == ["V104"]
+    assert validate_text(tree('<MoveTo location="packing"/>'), bound).valid
