@@ -180,3 +180,12 @@ def test_round_trips_are_lossless_property(palette):
     assert _essentials(via_xml) == _essentials(palette)
     via_yaml = palette_from_data(load_yaml_text(palette_to_yaml(palette)), None)
     assert _essentials(via_yaml) == _essentials(palette)
+
+
+def test_readme_documents_every_diagnostic_code():
+    from toolkit.errors import CODES
+    from .conftest import REPO
+
+    readme = (REPO / "README.md").read_text()
+    missing = [code for code in CODES if f"`{code}`" not in readme]
+    assert not missing, f"README.md does not document {missing}"
