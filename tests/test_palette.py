@@ -189,3 +189,8 @@ def test_readme_documents_every_diagnostic_code():
     readme = (REPO / "README.md").read_text()
     missing = [code for code in CODES if f"`{code}`" not in readme]
     assert not missing, f"README.md does not document {missing}"
+
+
+@pytest.mark.parametrize("tag", ["Action", "Condition", "Control", "Decorator"])
+def test_explicit_tags_cannot_be_node_names(tag):
+    assert codes_of(f"palette: p\nnodes:\n  {tag}: {{kind: action}}\n") == [("P008", 3)]

@@ -224,3 +224,16 @@ def test_world_binding_rejects_unknown_locations(mobile_base):
     bad = validate_text(tree('<MoveTo location="kitchen"/>'), bound)
     assert [d.code for d in bad.errors] == ["V104"]
     assert validate_text(tree('<MoveTo location="packing"/>'), bound).valid
+
+
+def test_regressions_found_by_the_xsd_work():
+    # A second TreeNodesModel after an empty first one is reported.
+    text = doc('<TreeNodesModel/><BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree><TreeNodesModel/>')
+    assert "V119" in error_codes(text)
+    # Nodes declared only in the file's own TreeNodesModel are not registered in BT.CPP.
+    text = doc('<TreeNodesModel><Action ID="Fly"/></TreeNodesModel><BehaviorTree ID="M"><Fly/></BehaviorTree>')
+    assert error_codes(text) == ["V101"]
+    # Non-ASCII look-alikes of inf are not numbers.
+    from toolkit.porttypes import check_literal
+    assert check_literal("\u0131nf", "double") and check_literal("\u0130NF", "double")
+    assert check_literal("inf", "double") is None and check_literal("-NaN", "double") is None

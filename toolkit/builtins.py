@@ -22,7 +22,8 @@ BUILTINS: Palette = load_builtin_catalog(CATALOG_FILE)
 EXPLICIT_TAGS = ("Action", "Condition", "Control", "Decorator", "SubTree")
 
 #: Names reserved by BT.CPP beyond the catalog.
-RESERVED_NAMES = frozenset({"SubTree", "BehaviorTree", "root", "Root", "TreeNodesModel", "include"})
+RESERVED_NAMES = frozenset({"SubTree", "BehaviorTree", "root", "Root", "TreeNodesModel", "include",
+                            "Action", "Condition", "Control", "Decorator"})
 
 #: v3 node names and their v4 replacements.
 V3_RENAMES = {

@@ -63,7 +63,7 @@ _INT_BOUNDS = {
 }
 
 _INT_RE = re.compile(r"-?[0-9]+")
-_DOUBLE_RE = re.compile(r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|-?(?:inf|infinity|nan)", re.I)
+_DOUBLE_RE = re.compile(r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|-?(?:inf|infinity|nan)", re.I | re.ASCII)
 _BOOL_VALUES = ("0", "1", "true", "TRUE", "True", "false", "FALSE", "False")
 
 

@@ -38,15 +38,17 @@ def document_from_element(root: etree._Element, source: str | None = None) -> Do
         raise BtgenError(error("X005", f"the document element is <{root.tag}>, not <root>",
                                file=source, line=root.sourceline))
     doc = Document(_attributes(root), source=source, line=root.sourceline)
+    models_seen = False
     for child in _elements(root):
         doc.root_children += 1
         if child.tag == "BehaviorTree":
             doc.trees.append(TreeDef(child.get("ID"), [_node(c) for c in _elements(child)],
                                      _attributes(child), child.sourceline))
-        elif child.tag == "TreeNodesModel" and doc.models:
+        elif child.tag == "TreeNodesModel" and models_seen:
             # BT.CPP accepts one model per file; keep the extra one for the validator to report.
             doc.others.append(Element(child.tag, _attributes(child), child.sourceline))
         elif child.tag == "TreeNodesModel":
+            models_seen = True
             models, problems = nodes_from_treenodesmodel(child, source)
             if problems:
                 raise BtgenError(*problems)

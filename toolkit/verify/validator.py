@@ -97,12 +97,9 @@ class _Checker:
         self.out.append(warning(code, message, file=self.source, line=line, path=path, hint=hint))
 
     def model_for(self, type_id: str) -> NodeModel | None:
-        node = self.palette.get(type_id)
-        if node is None:
-            model = self.models.get(type_id)
-            if model is not None and model.kind != "subtree":
-                node = model
-        return node
+        # A document's own <TreeNodesModel> is metadata for Groot2: BT.CPP still
+        # needs the node registered, so only the palette (and built-ins) count.
+        return self.palette.get(type_id)
 
     # -- document level -------------------------------------------------------
     def run(self) -> list[Diagnostic]:
