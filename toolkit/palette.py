@@ -319,7 +319,8 @@ def palette_from_data(data, source: str | None = None, *, builtin: bool = False)
     for name, spec in raw_nodes.items():
         line = raw_nodes.line_of(name) if isinstance(raw_nodes, SpecMap) else None
         if name in builtin_names and not name_problem(str(name)):
-            problems.append(error("P008", f"{name!r} is a BehaviorTree.CPP built-in node", file=source, line=line))
+            what = "built-in node" if name in _builtin_names(reserved=False) else "reserved name"
+            problems.append(error("P008", f"{name!r} is a BehaviorTree.CPP {what}", file=source, line=line))
             continue
         node = _node_from_yaml(name, spec, source, line, builtin, problems)
         if node is not None:
@@ -329,10 +330,10 @@ def palette_from_data(data, source: str | None = None, *, builtin: bool = False)
     return Palette(str(data.get("palette")), nodes, str(data.get("description", "") or "").strip(), source)
 
 
-def _builtin_names() -> set[str]:
+def _builtin_names(reserved: bool = True) -> set[str]:
     from .builtins import BUILTINS, RESERVED_NAMES
 
-    return set(BUILTINS.nodes) | RESERVED_NAMES
+    return set(BUILTINS.nodes) | (RESERVED_NAMES if reserved else set())
 
 
 def palette_to_data(palette: Palette) -> dict:
