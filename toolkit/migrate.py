@@ -142,16 +142,8 @@ class Change:
 
 
 @dataclass(frozen=True)
-class Unmigrated:
+class Unmigrated(Change):
     """Something v4 handles differently that was left in place for a person to rewrite."""
-
-    line: int | None
-    what: str
-    why: str
-    rule: str
-
-    def to_dict(self) -> dict:
-        return {"line": self.line, "rule": self.rule, "what": self.what, "why": self.why}
 
     def diagnostic(self, file: str | None = None) -> Diagnostic:
         return warning("M001", f"not migrated: {self.what}", file=file, line=self.line, hint=self.why)
