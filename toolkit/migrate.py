@@ -68,17 +68,15 @@ from pathlib import Path
 
 from lxml import etree
 
-from .builtins import BUILTINS
+from .builtins import BUILTINS, EXPLICIT_TAGS, V3_RENAMES
 from .errors import BtgenError, Diagnostic, error, warning
 from .palette import KIND_TAGS, PORT_TAGS, RESERVED_ATTRIBUTES, name_problem, port_name_problem
 from .porttypes import is_blackboard_pointer
 from .tree.xmlsafe import parse_xml, read_file
 
 #: Renames applied to every tree, v3 or already marked v4 (BT.CPP v3 built-in names).
-RENAMES = {
-    "SequenceStar": "SequenceWithMemory",
-    "RetryUntilSuccesful": "RetryUntilSuccessful",
-}
+#: (SubTreePlus is not a plain rename: its attributes change too, see the SubTree rules.)
+RENAMES = {old: new for old, new in V3_RENAMES.items() if old != "SubTreePlus"}
 
 #: v2 (and pre-release v3) names seen in v3-era files; applied to v3 trees only,
 #: and never to a name the file's own TreeNodesModel declares as a custom node.
@@ -119,7 +117,7 @@ _V4_SIGNAL_ATTRIBUTES = frozenset(RESERVED_ATTRIBUTES) - {"name", "ID"}
 _V3_SIGNAL_NODES = frozenset({"SequenceStar", "RetryUntilSuccesful", "SubTreePlus"}) | frozenset(V3_REMOVED)
 _V3_SIGNAL_ATTRIBUTES = frozenset({"__shared_blackboard", "__autoremap", "success_threshold", "failure_threshold"})
 
-_NODE_TAGS = ("Action", "Condition", "Control", "Decorator")
+_NODE_TAGS = tuple(tag for tag in EXPLICIT_TAGS if tag != "SubTree")
 #: Attributes v3 reserved on every node (IsReservedPortname) besides v4's own.
 _V3_RESERVED = ("ID", "name", "_description")
 _V2_POINTER_RE = re.compile(r"\$\{([^{}]+)\}")

@@ -13,9 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterator
 
+from ..builtins import EXPLICIT_TAGS
 from ..palette import NodeModel, RESERVED_ATTRIBUTES
-
-EXPLICIT_TAGS = ("Action", "Condition", "Control", "Decorator", "SubTree")
 
 
 @dataclass

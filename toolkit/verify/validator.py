@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
 
-from ..builtins import BUILTINS, EXPLICIT_TAGS
+from ..builtins import EXPLICIT_TAGS, V3_RENAMES
 from ..errors import BtgenError, Diagnostic, error, warning
 from ..palette import (KIND_TAGS, POSTCONDITIONS, PRECONDITIONS, NodeModel, Palette, name_problem,
                        port_name_problem)
@@ -32,8 +32,6 @@ from . import graph
 
 _SCRIPT_ATTRIBUTES = PRECONDITIONS + POSTCONDITIONS
 _V3_ATTRIBUTES = {"__shared_blackboard": "use _autoremap=\"true\" (v4)", "__autoremap": "use _autoremap (v4)"}
-_V3_NODES = {"SequenceStar": "SequenceWithMemory", "RetryUntilSuccesful": "RetryUntilSuccessful",
-             "SubTreePlus": "SubTree"}
 
 
 @dataclass
@@ -202,8 +200,8 @@ class _Checker:
             self.check_subtree_call(node, path)
             return
         type_id = node.type_id
-        if tag in _V3_NODES:
-            self.err("V101", f"{tag!r} is a BT.CPP v3 node; v4 calls it {_V3_NODES[tag]!r}", node.line, path,
+        if tag in V3_RENAMES:
+            self.err("V101", f"{tag!r} is a BT.CPP v3 node; v4 calls it {V3_RENAMES[tag]!r}", node.line, path,
                      hint="run `btgen migrate` to upgrade v3 trees")
             return
         if not node.is_explicit:
