@@ -1,0 +1,1 @@
+"""Node implementations: BT.CPP's built-ins (controls, decorators, actions) and Nav2's control nodes."""
