@@ -18,7 +18,7 @@ from .build import build_tree
 from .errors import ExecutionError
 from .scripted import ScriptBook
 from .status import FAILURE, SUCCESS
-from .tree import EXACTLY_ONCE, ONCE
+from .tree import EXACTLY_ONCE, ONCE, WakeUpLoopError
 
 TICK_MODES = (EXACTLY_ONCE, ONCE)
 
@@ -29,6 +29,8 @@ class TickLine:
     status: str | None = None
     events: list[str] = field(default_factory=list)
     error: str | None = None
+    #: BT.CPP would not return from this tick (see :class:`~.tree.WakeUpLoopError`)
+    livelock: bool = False
 
     def render(self) -> str:
         if self.error is not None:
@@ -56,7 +58,7 @@ def run_scripted(document: Document, outcomes: Mapping[str, str], ticks: int, mo
         try:
             status = tree.tick(mode)
         except ExecutionError as error:
-            lines.append(TickLine(number, error=str(error)))
+            lines.append(TickLine(number, error=str(error), livelock=isinstance(error, WakeUpLoopError)))
             return lines
         lines.append(TickLine(number, str(status), book.take_events()))
         if status is SUCCESS or status is FAILURE:

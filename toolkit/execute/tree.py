@@ -17,12 +17,22 @@ from typing import Callable, Iterable, Protocol
 from .blackboard import Blackboard
 from .clock import SimClock
 from .nodes.base import TreeNode
+from .errors import TickError
 from .status import IDLE, RUNNING, Status, is_completed
 
 EXACTLY_ONCE = "exactly"
 ONCE = "once"
 WHILE_RUNNING = "while_running"
 MODES = (EXACTLY_ONCE, ONCE, WHILE_RUNNING)
+#: wake-up re-ticks allowed within one tick_once before we call it a livelock
+MAX_WAKE_UP_RETICKS = 10_000
+
+
+class WakeUpLoopError(TickError):
+    """The root kept emitting wake-ups (``Repeat num_cycles=-1`` over an instant child).
+
+    BT.CPP's ``tickOnce`` would spin forever on such a tree; we stop and say so.
+    """
 
 
 class TickObserver(Protocol):
@@ -50,6 +60,7 @@ class ExecTree:
         #: how many times tick_* was called, and how many root executeTicks that made
         self.tick_count = 0
         self.root_ticks = 0
+        self.max_wake_up_reticks = MAX_WAKE_UP_RETICKS
 
     # --- observers ----------------------------------------------------------------
     def notify_transition(self, node: TreeNode, prev: Status, new: Status) -> None:
@@ -86,7 +97,13 @@ class ExecTree:
         status = IDLE
         while status is IDLE or (mode == WHILE_RUNNING and status is RUNNING):
             status = self._tick_root()
+            reticks = 0
             while mode != EXACTLY_ONCE and status is RUNNING and self._consume_wake_up():
+                reticks += 1
+                if reticks > self.max_wake_up_reticks:
+                    raise WakeUpLoopError(f"the tree re-requested a tick {reticks - 1} times within one tickOnce: "
+                                          "a loop (Repeat/Retry with -1) over children that finish instantly "
+                                          "never yields", self.root.path)
                 status = self._tick_root()
             if is_completed(status):
                 self.root.reset_status()
