@@ -237,3 +237,18 @@ def test_regressions_found_by_the_xsd_work():
     from toolkit.porttypes import check_literal
     assert check_literal("\u0131nf", "double") and check_literal("\u0130NF", "double")
     assert check_literal("inf", "double") is None and check_literal("-NaN", "double") is None
+
+
+def test_reactive_sequence_with_two_async_sequences_is_v105(mobile_base):
+    """BT.CPP refuses a ReactiveSequence with more than one AsyncSequence child."""
+    report = validate_text(tree('<ReactiveSequence><AsyncSequence><AlwaysSuccess/></AsyncSequence>'
+                                '<AsyncSequence><AlwaysSuccess/></AsyncSequence></ReactiveSequence>'), mobile_base)
+    assert [d.code for d in report.errors] == ["V105"]
+
+
+def test_script_syntax_errors_are_v121(mobile_base):
+    report = validate_text(tree('<Sequence><Script code="x := 1 +"/><AlwaysSuccess _skipIf="a &lt;&lt;&lt; b"/>'
+                                '<Precondition if="(" else="FAILURE"><AlwaysSuccess/></Precondition>'
+                                '<ScriptCondition code="{key}"/></Sequence>'), mobile_base)
+    assert [d.code for d in report.errors] == ["V121", "V121", "V121"]
+    assert "Script.code" in report.errors[0].message

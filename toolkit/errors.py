@@ -72,6 +72,9 @@ CODES: dict[str, tuple[str, str]] = {
     "M001": ("v3 construct not migrated", "btgen migrate left it in place: rewrite it by hand for v4 (see the reason)"),
     # --- CLI usage --------------------------------------------------------------
     "U001": ("usage error", "see `btgen COMMAND --help`"),
+    # --- execution ---------------------------------------------------------------
+    "T001": ("outcome script invalid", "OUTCOMES.json maps node names to strings of S, F, R, K, e.g. {\"detect\": \"RRS\"}"),
+    "T002": ("scripted name not in the tree", "no node has this name attribute; check the spelling"),
 }
 
 

@@ -17,7 +17,7 @@ import sys
 
 from ..errors import BtgenError
 
-COMMANDS = ("validate", "palette", "xsd", "migrate")
+COMMANDS = ("validate", "palette", "xsd", "migrate", "tick")
 
 
 def build_parser() -> argparse.ArgumentParser:

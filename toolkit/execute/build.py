@@ -242,6 +242,9 @@ class _Builder:
                 raise TreeBuildError(f"the node {type_id!r} must have 1 or more children", path, element.line)
             if type_id == "TryCatch" and count < 2:
                 raise TreeBuildError("the node 'TryCatch' must have at least 2 children", path, element.line)
+            if type_id == "ReactiveSequence" and sum(c.type_id == "AsyncSequence" for c in element.children) > 1:
+                raise TreeBuildError("a ReactiveSequence cannot have more than one async child (AsyncSequence)",
+                                     path, element.line)
         if kind in ("action", "condition") and count:
             raise TreeBuildError(f"the node {type_id!r} must not have any child", path, element.line)
 

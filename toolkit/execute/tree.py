@@ -40,6 +40,11 @@ class TickObserver(Protocol):
     def tick_finished(self, tree: "ExecTree", status: Status) -> None: ...
 
 
+class NodeHook(Protocol):
+    def node_entered(self, node: TreeNode) -> None: ...
+    def node_returned(self, node: TreeNode, status: Status) -> None: ...
+
+
 class ExecTree:
     """Nodes in BT.CPP's UID order, the root blackboard, the clock and the wake-up flag."""
 
@@ -53,7 +58,8 @@ class ExecTree:
         self.main_tree_id: str = ""
         self.wake_up = False
         self.transition_observers: list[Callable[[TreeNode, Status, Status], None]] = []
-        self.return_observers: list[Callable[[TreeNode, Status], None]] = []
+        #: objects with node_entered(node) / node_returned(node, status), around every executeTick
+        self.node_hooks: list[NodeHook] = []
         self.tick_observers: list[TickObserver] = []
         #: callable returning the robot's (x, y[, z]) position, for DistanceController
         self.robot_position: Callable[[], tuple] | None = None
@@ -94,6 +100,19 @@ class ExecTree:
         self.tick_count += 1
         for observer in self.tick_observers:
             observer.tick_started(self)
+        try:
+            status = self._tick_loop(mode, sleep_ms)
+        except Exception as error:
+            for observer in self.tick_observers:
+                aborted = getattr(observer, "tick_aborted", None)
+                if aborted is not None:
+                    aborted(self, error)
+            raise
+        for observer in self.tick_observers:
+            observer.tick_finished(self, status)
+        return status
+
+    def _tick_loop(self, mode: str, sleep_ms: float) -> Status:
         status = IDLE
         while status is IDLE or (mode == WHILE_RUNNING and status is RUNNING):
             status = self._tick_root()
@@ -109,8 +128,6 @@ class ExecTree:
                 self.root.reset_status()
             if status is RUNNING and sleep_ms > 0:
                 self.sleep(sleep_ms)
-        for observer in self.tick_observers:
-            observer.tick_finished(self, status)
         return status
 
     def tick_exactly_once(self) -> Status:

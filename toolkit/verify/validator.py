@@ -225,6 +225,9 @@ class _Checker:
         count = len(node.children)
         if not model.accepts_children(count):
             self.err("V105", f"{type_id} must have {model.children_rule()}, has {count}", node.line, path)
+        if type_id == "ReactiveSequence" and sum(c.type_id == "AsyncSequence" for c in node.children) > 1:
+            self.err("V105", "a ReactiveSequence may have at most one AsyncSequence child; BT.CPP refuses the tree",
+                     node.line, path)
         self.check_attributes(node, model, path)
         if type_id in ("Parallel", "ParallelAll"):
             self.check_parallel_thresholds(node, model, path)
@@ -239,8 +242,7 @@ class _Checker:
                     self.err("V112", "the name attribute contains a control character", node.line, path)
                 continue
             if key in _SCRIPT_ATTRIBUTES:
-                if not value.strip():
-                    self.err("V121", f"{key} has an empty script", node.line, path)
+                self.check_script(key, value, node, path)
                 continue
             if key == "_autoremap":
                 self.warn("V112", "_autoremap only has an effect on <SubTree>", node.line, path)
@@ -262,10 +264,23 @@ class _Checker:
                 reason = port.check_literal(value)
                 if reason:
                     self.err("V104", f"{type_id}.{key}: {reason}", node.line, path)
+                elif model.builtin and (type_id, key) in _SCRIPT_PORTS:
+                    self.check_script(f"{type_id}.{key}", value, node, path)
         for port in model.ports.values():
             if port.required and port.is_input and port.default is None and port.name not in node.attributes:
                 self.err("V103", f"{type_id} needs the port {port.name!r}", node.line, path,
                          hint=port.description or None)
+
+    def check_script(self, where: str, code: str, node: Node, path: str) -> None:
+        """A script that BT.CPP would refuse to parse when it builds the tree (V121)."""
+        if not code.strip():
+            self.err("V121", f"{where} has an empty script", node.line, path)
+            return
+        from ..execute.script import check_script
+
+        problem = check_script(code)
+        if problem is not None:
+            self.err("V121", f"{where}={code!r}: {problem.message}", node.line, path)
 
     def check_parallel_thresholds(self, node: Node, model: NodeModel, path: str) -> None:
         count = len(node.children)
@@ -299,8 +314,8 @@ class _Checker:
         for key in node.attributes:
             if key in _V3_ATTRIBUTES:
                 self.warn("V120", f"{key} is a v3 attribute: {_V3_ATTRIBUTES[key]}", node.line, path)
-            elif key in _SCRIPT_ATTRIBUTES and not node.attributes[key].strip():
-                self.err("V121", f"{key} has an empty script", node.line, path)
+            elif key in _SCRIPT_ATTRIBUTES:
+                self.check_script(key, node.attributes[key], node, path)
         model = self.models.get(sub_id)
         if model is not None and model.kind == "subtree" and auto not in ("true", "True", "TRUE", "1"):
             for port in model.ports.values():
@@ -308,6 +323,9 @@ class _Checker:
                     self.err("V103", f"SubTree {sub_id} declares the port {port.name!r} without a default, "
                                      "but it is not remapped", node.line, path)
 
+
+#: built-in ports whose literal value is a script, parsed when BT.CPP builds the tree
+_SCRIPT_PORTS = frozenset({("Script", "code"), ("ScriptCondition", "code"), ("Precondition", "if")})
 
 from ..errors import CODES as _CODES  # noqa: E402
 

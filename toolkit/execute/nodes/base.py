@@ -67,6 +67,11 @@ class TreeNode:
 
     # --- the tick ---------------------------------------------------------------
     def execute_tick(self) -> Status:
+        tree = self.tree
+        hooks = tree.node_hooks if tree is not None else None
+        if hooks:
+            for hook in hooks:
+                hook.node_entered(self)
         new = None
         if self.pre_scripts is not None:
             new = self._check_pre_conditions()
@@ -81,10 +86,9 @@ class TreeNode:
             self._check_post_conditions(new)
         if new is not SKIPPED:
             self.set_status(new)
-        tree = self.tree
-        if tree is not None and tree.return_observers:
-            for observer in tree.return_observers:
-                observer(self, new)
+        if hooks:
+            for hook in hooks:
+                hook.node_returned(self, new)
         return new
 
     def tick(self) -> Status:  # pragma: no cover - abstract
