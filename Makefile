@@ -9,19 +9,28 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 help:
 	@echo "make conformance  validate the shipped example trees against their palettes (the main job)"
 	@echo "make test         run the test suite"
-	@echo "make bench        validation throughput beside BT.CPP's own parser, hostile-input timings"
+	@echo "make bench        validation and tick throughput beside BT.CPP (and py_trees), hostile-input timings"
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	@rm -f $(VENV)/.installed-* && touch $@
 
-# xmllint is the real XML tool the XSD tests run; Debian's libxml2-utils ships it.
+# xmllint is the real XML tool the XSD tests run (Debian's libxml2-utils); MuJoCo renders
+# offscreen on the CPU through OSMesa (libosmesa6), selected with MUJOCO_GL=osmesa.
 sysdeps:
-	@command -v xmllint >/dev/null 2>&1 || { \
-	  echo "installing libxml2-utils (xmllint)"; \
-	  (apt-get update -qq && apt-get install -y -qq libxml2-utils >/dev/null) || \
-	  { echo "error: xmllint is missing; install Debian's libxml2-utils" >&2; exit 1; }; }
+	@missing=""; \
+	command -v xmllint >/dev/null 2>&1 || missing="$$missing libxml2-utils"; \
+	ldconfig -p 2>/dev/null | grep -q libOSMesa || missing="$$missing libosmesa6"; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing$$missing"; \
+	  (apt-get install -y -qq $$missing >/dev/null 2>&1 || \
+	   (apt-get update -qq && apt-get install -y -qq $$missing >/dev/null)) || \
+	  { echo "error: missing Debian packages:$$missing" >&2; exit 1; }; \
+	fi
+
+export MUJOCO_GL := osmesa
+export PYOPENGL_PLATFORM := osmesa
 
 test: $(STAMP) sysdeps
 	$(BIN)/python -m pytest -q
@@ -30,8 +39,9 @@ conformance: $(STAMP)
 	$(BIN)/btgen validate examples/trees/nav_door_fallback.xml examples/trees/nav_plan_and_recover.xml --palette mobile_base
 	$(BIN)/btgen validate examples/trees/sort_cubes.xml examples/trees/stack_tower.xml --palette tabletop_manipulator
 
-bench: $(STAMP)
+bench: $(STAMP) sysdeps
 	$(BIN)/python benchmarks/bench_validate.py
+	$(BIN)/python benchmarks/bench_execute.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info

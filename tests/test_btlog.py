@@ -1,8 +1,10 @@
 """The .btlog reader/writer and the embedded tree XML, checked against BT.CPP's FileLogger2.
 
-The oracle tests run BT.CPP 4.8.2 (``behaviortreepy``) and need byte equality. The
-other tests hold what those runs showed, so they still mean something without
-the bindings.
+The oracle tests run BT.CPP 4.8.2 (``behaviortreepy``). The file layout and the
+``<BehaviorTree>`` sections of the XML must be BT.CPP's byte for byte; the
+``<TreeNodesModel>`` holds our catalog's models and is compared by structure
+(IDs, kinds, port names and directions). The other tests hold what those runs
+showed, so they still mean something without the bindings.
 """
 
 from __future__ import annotations
@@ -14,10 +16,16 @@ from pathlib import Path
 
 import pytest
 
+from toolkit.builtins import BUILTINS
 from toolkit.execute.btlog import (
-    MAGIC, STATUS_CODES, BtlogWriter, LogNode, LogTree, NodeModel, PortModel, builtin_models,
-    read_btlog, tree_xml, unordered_order,
+    MAGIC, STATUS_CODES, BtlogWriter, LogNode, LogTree, log_tree, read_btlog, tree_xml, unordered_order,
 )
+from toolkit.execute.build import build_tree_from_text
+from toolkit.execute.oracle import STUB_TYPE, stub_document
+from toolkit.execute.scripted import ScriptBook
+from toolkit.palette import KIND_TAGS, NodeModel, Palette, PortModel
+from toolkit.tree.parse import parse_document
+from toolkit.tree.serialize import serialize
 
 # ------------------------------------------------------------------ trees used throughout
 
@@ -100,10 +108,64 @@ TREE_SIMPLE_TRANSITIONS = [
     (7, R, S), (7, S, I), (6, R, S), (2, S, I), (3, S, I), (6, S, I), (1, R, S), (1, S, I),
 ]
 
-USER_MODELS = {"A": NodeModel("A", "Action"), "B": NodeModel("B", "Action")}
+# a SubTree with remapping (pointer and literal) instantiated twice, a nested
+# SubTree, _skipIf on leaves and on a SubTree, _onSuccess; go, detect and grasp
+# are scripted stubs
+TREE_EXEC = """<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Script code="target:='dock'; skip:=false"/>
+      <MoveTo name="go" goal="{target}" _skipIf="skip"/>
+      <SubTree ID="Fetch" item="{target}" _autoremap="false"/>
+      <SubTree ID="Fetch" name="again" item="cup" _skipIf="skip == true"/>
+      <Fallback name="fb">
+        <Detect name="detect"/>
+        <AlwaysSuccess/>
+      </Fallback>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Fetch">
+    <Sequence>
+      <Grasp name="grasp" _skipIf="item == 'none'" _onSuccess="done := true"/>
+      <SubTree ID="Leaf"/>
+      <SetBlackboard value="{item}" output_key="got"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="Leaf"><Inverter><AlwaysFailure/></Inverter></BehaviorTree>
+</root>"""
+EXEC_OUTCOMES = {"go": "S", "detect": "F", "grasp": "S"}
+EXEC_PALETTE = Palette("exec", {
+    "MoveTo": NodeModel("MoveTo", "action", {"goal": PortModel("goal", required=True)}),
+    "Detect": NodeModel("Detect", "condition"),
+    "Grasp": NodeModel("Grasp", "action"),
+    "Wave": NodeModel("Wave", "action", {"times": PortModel("times", type="int", default="2")}),
+})
+# (uid, full path) of every node of TREE_EXEC, as BT.CPP 4.8.2 numbered them
+TREE_EXEC_NODES = [
+    (1, "Sequence::1"), (2, "Script::2"), (3, "go"), (4, "Fetch::4"), (5, "Fetch::4/Sequence::5"),
+    (6, "Fetch::4/grasp"), (7, "Fetch::4/Leaf::7"), (8, "Fetch::4/Leaf::7/Inverter::8"),
+    (9, "Fetch::4/Leaf::7/AlwaysFailure::9"), (10, "Fetch::4/SetBlackboard::10"), (11, "again"),
+    (12, "again/Sequence::12"), (13, "again/grasp"), (14, "again/Leaf::14"),
+    (15, "again/Leaf::14/Inverter::15"), (16, "again/Leaf::14/AlwaysFailure::16"),
+    (17, "again/SetBlackboard::17"), (18, "fb"), (19, "detect"), (20, "AlwaysSuccess::20"),
+]
+TREE_EXEC_INSTANCES = [("Main", ""), ("Fetch", "Fetch::4"), ("Leaf", "Fetch::4/Leaf::7"),
+                       ("Fetch", "again"), ("Leaf", "again/Leaf::14")]
+
+USER_MODELS = {"A": NodeModel("A", "action"), "B": NodeModel("B", "action")}
+
+# Where our catalog (BehaviorTree.CPP 4.10) and BT.CPP 4.8.2 list different node
+# types. Nothing else may differ in IDs, kinds, port names or port directions.
+#   TryCatch: registered by BT.CPP from 4.10 on, so 4.8.2 does not list it.
+#   SubTree: BT.CPP lists it (port _autoremap); our catalog reserves the name
+#   but does not model it (toolkit/builtins.py).
+# Port types are not compared; e.g. the LoopX queue is a
+# std::shared_ptr<std::deque<...>> in 4.8.2 and untyped in our catalog (and 4.10).
+ONLY_OURS = {"TryCatch": ("Control", {"catch_on_halt": "input_port"})}
+ONLY_BTCPP = {"SubTree": ("SubTree", {"_autoremap": "input_port"})}
 
 
-def instantiate(xml_text: str, main: str = "Main", version: str = "4.8.2") -> LogTree:
+def instantiate(xml_text: str, main: str = "Main") -> LogTree:
     """A LogTree for ``xml_text``, numbered and named by the rules in btlog's docstring."""
     trees = {bt.get("ID"): bt for bt in ET.fromstring(xml_text).iter("BehaviorTree")}
     counter = [0]
@@ -133,7 +195,33 @@ def instantiate(xml_text: str, main: str = "Main", version: str = "4.8.2") -> Lo
         subtrees[slot] = (tree_id, make(trees[tree_id][0], path + "/" if path else ""))
 
     instance(main, "")
-    return LogTree(subtrees, dict(USER_MODELS), btcpp_version=version)
+    return LogTree(subtrees, dict(USER_MODELS))
+
+
+def sections(xml: str) -> str:
+    """The XML before ``<TreeNodesModel>``: the part that must be BT.CPP's byte for byte."""
+    return xml[:xml.index("    <TreeNodesModel>")]
+
+
+def model_signatures(xml: str) -> dict[str, tuple[str, dict[str, str]]]:
+    """ID -> (kind tag, {port name: direction tag}) of the embedded TreeNodesModel."""
+    models = ET.fromstring(xml).find("TreeNodesModel")
+    return {m.get("ID"): (m.tag, {p.get("name"): p.tag for p in m if p.tag.endswith("_port")})
+            for m in models}
+
+
+def assert_models_match_btcpp(ours_xml: str, btcpp_xml: str) -> None:
+    ours, theirs = model_signatures(ours_xml), model_signatures(btcpp_xml)
+    for rid, signature in ONLY_OURS.items():
+        assert ours.pop(rid) == signature
+    for rid, signature in ONLY_BTCPP.items():
+        assert theirs.pop(rid) == signature
+    assert ours == theirs
+
+
+def stubbed_text(xml_text: str, names) -> str:
+    """``xml_text`` with the named nodes turned into port-less stubs, as the oracle does."""
+    return serialize(stub_document(parse_document(xml_text), names))
 
 
 def header_size(data: bytes) -> int:
@@ -221,7 +309,7 @@ def test_unordered_order_matches_libstdcxx():
 
 def test_tree_xml_nodes_match_btcpp_without_the_bindings():
     xml = tree_xml(instantiate(TREE_PORTS))
-    assert xml[:xml.index("    <TreeNodesModel>")] == TREE_PORTS_BTCPP
+    assert sections(xml) == TREE_PORTS_BTCPP
     assert xml.endswith('        <Control ID="WhileDoElse"/>\n    </TreeNodesModel>\n</root>\n')
 
 
@@ -236,12 +324,34 @@ def test_subtree_instance_paths():
         tree_xml(LogTree(tree.subtrees[:2]))
 
 
-def test_models_user_ports_defaults_and_versions():
-    move = NodeModel("MoveTo", "Action", [
-        PortModel("goal", "input", "std::string", None, "where to <go>"),
-        PortModel("speed", "input", "double", "0.5"),
-        PortModel("path", "output", "Path", "{path}"),
-        PortModel("hint", "inout", None, "{hint}")], metadata=[("category", "motion")])
+def test_builtin_models_come_from_the_catalog():
+    xml = tree_xml(instantiate(TREE_SIMPLE))
+    models = ET.fromstring(xml).find("TreeNodesModel")
+    ids = [m.get("ID") for m in models]
+    assert ids == sorted(ids) and set(ids) == set(BUILTINS.nodes) | {"A", "B"}
+    assert "SubTree" not in ids and "TryCatch" in ids
+    for element in models:
+        model = BUILTINS.nodes.get(element.get("ID")) or USER_MODELS[element.get("ID")]
+        assert element.tag == KIND_TAGS[model.kind]
+        ports = [p for p in element if p.tag.endswith("_port")]
+        assert [p.get("name") for p in ports] == unordered_order(model.ports)
+        for p in ports:
+            port = model.ports[p.get("name")]
+            assert p.tag == f"{port.direction}_port"
+            assert (p.get("type"), p.get("default")) == (port.export_type(), port.default)
+            assert (p.text or "") == port.description              # our sentences, not BT.CPP's
+    assert models.find("Decorator[@ID='LoopInt']/inout_port[@name='queue']").get("type") is None
+    assert models.find("Decorator[@ID='Timeout']/input_port[@name='msec']").get("type") == "unsigned int"
+    assert models.find("Decorator[@ID='Precondition']/input_port[@name='else']").attrib == {
+        "name": "else", "type": "BT::NodeStatus", "default": "FAILURE"}
+
+
+def test_models_user_ports_defaults():
+    move = NodeModel("MoveTo", "action", {
+        "goal": PortModel("goal", "input", "string", description="where to <go>"),
+        "speed": PortModel("speed", "input", "double", default="0.5", cpp_type="float"),
+        "path": PortModel("path", "output", "Path", default="{path}"),
+        "hint": PortModel("hint", "inout", "any", default="{hint}")})
     node = LogNode(2, "MoveTo", "go", "go", {"goal": "kitchen", "_skipIf": "done", "_description": "x"})
     tree = LogTree([("Main", LogNode(1, "Sequence", "Sequence", "Sequence::1", {}, [node]))], {"MoveTo": move})
     xml = tree_xml(tree)
@@ -251,30 +361,74 @@ def test_models_user_ports_defaults_and_versions():
     assert attrs == {"name": "go", "_uid": "2", "goal": "kitchen", "speed": "0.5", "hint": "{hint}",
                      "path": "{path}", "_skipIf": "done"}
     model = ET.fromstring(xml).find("TreeNodesModel/Action[@ID='MoveTo']")
-    assert [p.get("name") for p in model if p.tag.endswith("_port")] == unordered_order(
-        ["goal", "speed", "path", "hint"])
+    assert [p.get("name") for p in model] == unordered_order(["goal", "speed", "path", "hint"])
     assert model.find("input_port[@name='goal']").text == "where to <go>"
-    assert model.find("inout_port[@name='hint']").get("type") is None
-    assert model.find("MetadataFields/Metadata").attrib == {"category": "motion"}
+    assert model.find("input_port[@name='goal']").get("type") == "std::string"
+    assert model.find("input_port[@name='speed']").get("type") == "float"       # cpp_type wins
+    assert model.find("output_port[@name='path']").attrib == {"name": "path", "type": "Path", "default": "{path}"}
+    assert model.find("inout_port[@name='hint']").get("type") is None            # untyped
+    assert "<Sequence" in xml and '<Control ID="Sequence"/>' in xml
 
-    new, old = builtin_models("4.10"), builtin_models("4.8.2")
-    assert set(new) - set(old) == {"TryCatch"}
-    assert next(p for p in new["LoopInt"].ports if p.name == "queue").type == "BT::AnyTypeAllowed"
-    assert "TryCatch" in tree_xml(tree) and "TryCatch" not in tree_xml(LogTree(tree.subtrees, tree.models, "4.8.2"))
-    with pytest.raises(ValueError, match="unknown BT.CPP version"):
-        builtin_models("3.8")
+    # a model with a built-in's name replaces the catalog's
+    tree.models["Sequence"] = NodeModel("Sequence", "control", {"x": PortModel("x", default="1")})
+    assert '<Sequence name="Sequence" _uid="1" x="1">' in tree_xml(tree)
     guessed = tree_xml(LogTree(tree.subtrees))     # no model for MoveTo: a guessed Action
     assert '<Action ID="MoveTo">' in guessed and '<input_port name="goal"/>' in guessed
 
 
+def test_log_tree_of_an_executor_tree():
+    book = ScriptBook(EXEC_OUTCOMES)
+    tree = build_tree_from_text(TREE_EXEC, EXEC_PALETTE, stubs=book.stubs())
+    log = log_tree(tree, EXEC_PALETTE)
+    assert [(tid, root.uid) for tid, root in log.subtrees] == [(tid, root.uid) for tid, _, root in tree.subtrees]
+    xml = tree_xml(log)
+    sections_ = ET.fromstring(xml).findall("BehaviorTree")
+    assert [(b.get("ID"), b.get("_fullpath")) for b in sections_] \
+        == TREE_EXEC_INSTANCES == [(tid, instance) for tid, instance, _ in tree.subtrees]
+    nodes = {int(e.get("_uid")): e for b in sections_ for e in b.iter() if e.get("_uid")}
+    by_uid = {node.uid: node for node in tree.nodes}
+    assert [(uid, by_uid[uid].full_path) for uid in sorted(nodes)] == TREE_EXEC_NODES
+    for uid, element in nodes.items():
+        if element.tag == "SubTree":
+            assert element.get("_fullpath") == by_uid[uid].full_path
+        else:
+            assert (element.tag, element.get("name")) == (by_uid[uid].registration_id, by_uid[uid].name)
+
+    def walk(node):
+        yield node
+        for child in node.children:
+            yield from walk(child)
+
+    subtree_nodes = [n for _, root in log.subtrees for n in walk(root) if n.registration_id == "SubTree"]
+    assert sorted(n.uid for n in subtree_nodes) == [4, 7, 11, 14] and all(n.children == [] for n in subtree_nodes)
+    assert nodes[3].attrib == {"name": "go", "_uid": "3", "goal": "{target}", "_skipIf": "skip"}
+    assert nodes[4].attrib == {"ID": "Fetch", "_fullpath": "Fetch::4", "_uid": "4", "item": "{target}"}
+    assert nodes[11].attrib == {"ID": "Fetch", "_fullpath": "again", "_uid": "11", "item": "cup",
+                                "_skipIf": "skip == true"}
+    assert nodes[6].attrib == {"name": "grasp", "_uid": "6", "_skipIf": "item == 'none'", "_onSuccess": "done := true"}
+    signatures = model_signatures(xml)
+    assert {rid: signatures[rid] for rid in EXEC_PALETTE.nodes} == {
+        "MoveTo": ("Action", {"goal": "input_port"}), "Detect": ("Condition", {}), "Grasp": ("Action", {}),
+        "Wave": ("Action", {"times": "input_port"})}           # Wave: registered, never used
+    without_palette = model_signatures(tree_xml(log_tree(tree)))
+    assert "Wave" not in without_palette and without_palette["MoveTo"] == ("Action", {"goal": "input_port"})
+
+
 # ------------------------------------------------------------------ against BT.CPP itself
 
-def run_btcpp(tmp_path: Path, xml_text: str, name: str) -> bytes:
-    """Tick ``xml_text`` once to completion under BT.CPP's FileLogger2; the file's bytes."""
+def run_btcpp(tmp_path: Path, xml_text: str, name: str, *, stub: bool = False) -> bytes:
+    """Tick ``xml_text`` once to completion under BT.CPP's FileLogger2; the file's bytes.
+
+    The factory registers the actions ``A`` (SUCCESS) and ``B`` (FAILURE), or with
+    ``stub`` only the oracle's stub type (SUCCESS).
+    """
     bt = pytest.importorskip("behaviortreepy")
     factory = bt.BehaviorTreeFactory()           # must outlive the tree
-    factory.register_simple_action("A", lambda node: bt.NodeStatus.SUCCESS)
-    factory.register_simple_action("B", lambda node: bt.NodeStatus.FAILURE)
+    if stub:                                     # the oracle's stub type, and nothing else
+        factory.register_simple_action(STUB_TYPE, lambda node: bt.NodeStatus.SUCCESS)
+    else:
+        factory.register_simple_action("A", lambda node: bt.NodeStatus.SUCCESS)
+        factory.register_simple_action("B", lambda node: bt.NodeStatus.FAILURE)
     tree = factory.create_tree_from_text(xml_text)
     path = tmp_path / f"{name}.btlog"
     logger = bt.FileLogger(tree, str(path))
@@ -313,11 +467,39 @@ def test_btcpp_file_decodes(tmp_path):
 def test_btcpp_bytes_reproduced(tmp_path, name, xml_text):
     data = run_btcpp(tmp_path, xml_text, name)
     log = read_btlog(tmp_path / f"{name}.btlog")
-    ours = instantiate(xml_text)
-    assert tree_xml(ours) == log.xml                               # the embedded XML, byte for byte
-    for tree in (ours, log.xml):                                   # and the whole file
+    ours = tree_xml(instantiate(xml_text))
+    assert sections(ours) == sections(log.xml)                     # the trees, byte for byte
+    assert_models_match_btcpp(ours, log.xml)                        # the models, by structure
+    xml_end = len(MAGIC) + 5 + len(log.xml.encode())
+    for tree, expected in ((log.xml, data),                         # BT.CPP's file, byte for byte
+                           (instantiate(xml_text), data[:len(MAGIC) + 1] + struct.pack("<i", len(ours.encode()))
+                            + ours.encode() + data[xml_end:])):     # the same with our XML
         out = tmp_path / f"{name}-ours.btlog"
         with BtlogWriter(out, tree, log.first_timestamp_us) as writer:
             for ts, uid, prev, new in log.transitions:
                 writer.transition(ts, uid, prev, new)
-        assert out.read_bytes() == data
+        assert out.read_bytes() == expected
+
+
+def test_log_tree_matches_btcpp(tmp_path):
+    """log_tree of our executor's tree numbers, names and orders what BT.CPP does.
+
+    BT.CPP runs the oracle's version of the tree (the scripted nodes as port-less
+    stubs); so does our executor, and the two embedded trees must be identical.
+    The tree with the real leaves must number and name its nodes the same way.
+    """
+    text = stubbed_text(TREE_EXEC, EXEC_OUTCOMES)
+    data = run_btcpp(tmp_path, text, "exec", stub=True)
+    btcpp = read_btlog(tmp_path / "exec.btlog")
+    ours = tree_xml(log_tree(build_tree_from_text(text, stubs=ScriptBook(EXEC_OUTCOMES).stubs())))
+    assert sections(ours) == sections(btcpp.xml)
+    assert_models_match_btcpp(ours, btcpp.xml)
+    assert data.startswith(MAGIC)
+
+    def numbering(xml: str) -> list:
+        return [(e.get("_uid"), e.get("name"), e.get("ID"), e.get("_fullpath"))
+                for bt in ET.fromstring(xml).findall("BehaviorTree") for e in [bt, *bt.iter()]]
+
+    real = build_tree_from_text(TREE_EXEC, EXEC_PALETTE, stubs=ScriptBook(EXEC_OUTCOMES).stubs())
+    assert numbering(tree_xml(log_tree(real, EXEC_PALETTE))) == numbering(btcpp.xml)
+    assert [(n.uid, n.full_path) for n in real.nodes] == TREE_EXEC_NODES

@@ -477,7 +477,10 @@ def test_schema_and_validator_agree_where_xsd_can_express_the_rule(generated):
     text = tree(node)
     schema_ok = small_schema().is_valid(text)
     report = validate_text(text, small_palette(), options=ValidationOptions(graph_checks=False))
-    codes = {d.code for d in report.errors}
+    # The schema can say "a script attribute is not empty", not "a script parses" (V121 on script syntax).
+    codes = {d.code for d in report.errors
+             if not (d.code == "V121" and ("has an empty script" not in d.message or "." in d.message.split()[0]))}
+    codes |= {"V121?" for d in report.errors if d.code == "V121" and d.code not in codes}
     event(f"schema {'accepts' if schema_ok else 'rejects'}; validator: {','.join(sorted(codes)) or 'valid'}")
     if not schema_ok:
         # A literal on an output port is the graph check G202, off here.

@@ -1,34 +1,66 @@
 """Read and write ``.btlog`` files, the replay logs of BehaviorTree.CPP's ``FileLogger2``.
 
 Groot2 opens these files to replay a run. This module writes them from what our
-executor knows about a tree (:class:`LogTree`) and its status transitions, and
-reads them back (:func:`read_btlog`), including files BT.CPP itself wrote.
+executor knows about a tree (:func:`log_tree` turns an instantiated
+:class:`~toolkit.execute.tree.ExecTree` into a :class:`LogTree`) and its status
+transitions, and reads them back (:func:`read_btlog`), including files BT.CPP
+itself wrote.
 
-Verified against
-================
+What is byte-identical to BT.CPP, and what is not
+=================================================
 
-The format and the embedded XML were checked byte for byte against files written
-by BT.CPP 4.8.2 (the ``behaviortreepy`` 0.1.4 bindings; see ``tests/test_btlog.py``).
+Checked against files written by BT.CPP 4.8.2 (the ``behaviortreepy`` 0.1.4
+bindings; see ``tests/test_btlog.py``):
+
+* The file layout (below) is BT.CPP's byte for byte: given BT.CPP's own XML
+  string and transitions, :class:`BtlogWriter` writes BT.CPP's file.
+* The ``<BehaviorTree>`` sections of :func:`tree_xml` (node elements, names,
+  ``_uid``, ``_fullpath``, port attributes in BT.CPP's order, default values
+  filled in, scripts, escaping, indentation) are BT.CPP's byte for byte, for a
+  tree whose nodes are described faithfully and whose models have BT.CPP's port
+  names, directions and defaults. (The order in which a node's filled-in
+  defaults are written also depends on the order its model declares its ports
+  in; our catalog reproduces BT.CPP's wherever the tests looked.)
+* The ``<TreeNodesModel>`` section is *not* BT.CPP's text. Its models are ours:
+  the built-ins come from the project's catalog (:data:`toolkit.builtins.BUILTINS`,
+  ``toolkit/data/btcpp_builtins.yaml``, which follows BT.CPP 4.10), the custom
+  nodes from the palette. It has the same layout as BT.CPP's, and for the
+  built-ins the same IDs, kinds, port names and port directions as BT.CPP
+  4.8.2, except that our catalog has ``TryCatch`` (registered only from 4.10)
+  and has no ``SubTree`` entry (the catalog reserves that name but does not
+  model it; BT.CPP lists it with its ``_autoremap`` port). Defaults and port
+  descriptions are our catalog's. Port types are our canonical types spelled in
+  C++ (:meth:`toolkit.palette.PortModel.export_type`: ``std::string``,
+  ``unsigned int``, ``BT::NodeStatus``, ...), and an untyped (``any``) port has
+  no ``type`` attribute; BT.CPP writes the C++ type it was declared with, which
+  for our ``any`` ports may be ``BT::AnyTypeAllowed``, ``BT::Any`` or, in 4.8.2,
+  the queue type of ``LoopInt`` and its siblings. The order of the ports within
+  a model follows from our declared order (see below), so it can differ from
+  BT.CPP's as well.
+* From a :class:`LogTree` built by :func:`log_tree`, two SubTree details
+  differ, because the executor keeps only the resolved remapping: a ``{=}``
+  remapping is written as ``{port}``, and ports that a subtree model in the
+  document's ``<TreeNodesModel>`` supplies by default are written as well
+  (BT.CPP writes the SubTree element's XML attributes only).
+
 The source of BT.CPP 4.10.0 was read as well. The code that lays out the file
-(``bt_file_logger_v2.cpp``) and the code that prints the XML (``addTreeToXML`` and
-``addNodeModelToXML`` in ``xml_parsing.cpp``) differ between 4.8.2 and 4.10.0 in
-style only (``git diff 4.8.2 4.10.0``). UIDs and paths are assigned the same way
-in both. These are the differences:
+(``bt_file_logger_v2.cpp``) and the code that prints the XML (``addTreeToXML``
+and ``addNodeModelToXML`` in ``xml_parsing.cpp``) differ between 4.8.2 and
+4.10.0 in style only. UIDs and paths are assigned the same way in both. These
+are the differences that matter here:
 
 * How the logger shuts down. In 4.8.2, a logger destroyed before its writer
   thread has started writes no transitions at all, and one destroyed while the
   thread is writing a batch drops whatever was queued after that batch. 4.10.0
   waits for the thread to start and stops the callbacks first, so only the
   second case is still possible. The layout of the file is the same.
-* The built-in node models embedded in the XML differ: 4.10.0 registers
-  ``TryCatch`` (port ``catch_on_halt``), and the ``queue`` port of ``LoopInt``,
-  ``LoopBool``, ``LoopDouble`` and ``LoopString`` has become untyped
-  (``BT::AnyTypeAllowed``). :func:`builtin_models` has both tables. The 4.10.0
-  table comes from reading the source; no 4.10.0 binary was run.
+* The set of built-in node types differs (``TryCatch``), and so do some port
+  types; our catalog follows 4.10.
 * 4.10.0 accepts fewer port names (4.8.2 only asks for a leading letter; 4.10.0
-  also rejects space, tab, CR, LF and ``< > & " ' / \\ : * ? | .``). Both
-  versions treat ``name``, ``ID``, ``_autoremap`` and the ``_failureIf``-style
-  script attributes as reserved.
+  also rejects space, tab, CR, LF and ``< > & " ' / \\ : * ? | .``). We follow
+  4.10 (:func:`toolkit.palette.port_name_problem`). Both versions treat
+  ``name``, ``ID``, ``_autoremap`` and the ``_failureIf``-style script
+  attributes as reserved.
 * 4.10.0 also checks explicit ``name`` attributes, and it refuses a tree in
   which two subtree instances end up with the same path.
 
@@ -111,24 +143,26 @@ when it is a ``{blackboard}`` pointer (unless it is an INPUT port). Both maps
 are ``std::unordered_map<std::string, std::string>``, so they are written in
 libstdc++ hash order. :func:`tree_xml` works that order out by replaying the
 insertions: XML attributes into the remapping map, that map's iteration order
-into ``input_ports``, then the defaults in model order. The emulation was
-checked against g++ 12 and BT.CPP 4.8.2.
+into ``input_ports``, then the defaults in the model's port order. The emulation
+was checked against g++ 12 and BT.CPP 4.8.2.
 
 ``{scripts}``: ``_failureIf _successIf _skipIf _while`` and then
-``_onHalted _onFailure _onSuccess _post``, in that order and only those present.
-Other attributes that are not ports (``_autoremap``, ``_description`` etc.) are
-not written.
+``_onHalted _onFailure _onSuccess _post``, in that order and only those present
+(:data:`toolkit.execute.nodes.base.PRE_CONDITIONS` and ``POST_CONDITIONS``, the
+order of BT.CPP's ``PreCond`` and ``PostCond`` enums). Other attributes that are
+not ports (``_autoremap``, ``_description`` etc.) are not written.
 
-A model is ``<{Action|Condition|Control|Decorator|SubTree} ID="...">`` with one
+A model is ``<{Action|Condition|Control|Decorator|SubTree} ID="...">``
+(:data:`toolkit.palette.KIND_TAGS`) with one
 ``<input_port|output_port|inout_port name=".." [type=".."] [default=".."]>description``
-element per port, in the order the model's ``PortsList`` (another
-``unordered_map``) iterates, followed by ``<MetadataFields><Metadata k="v"/>...``
-when the model has metadata. ``type`` is the demangled C++ type
-(``std::string``, ``unsigned int``, ``BT::AnyTypeAllowed`` for untyped ports),
-and it is left out only for ``void``. Because FileLogger2 asks for built-in
-models too, *every* node type registered in the factory is listed, used or not,
-built-ins included (``Sequence``, ``SubTree``, ...). A ``<BehaviorTree>`` is
-not a node type and gets no model.
+element per port. BT.CPP prints them in the order its ``PortsList`` (another
+``unordered_map``) iterates; we print a model's ports in the order that map
+would iterate after inserting them in the model's declared order (the order of
+``NodeModel.ports``), which is what ``providedPorts()`` declaring them in that
+order would give. BT.CPP adds ``<MetadataFields>`` for a manifest with metadata;
+our models have none to write. Because FileLogger2 asks for built-in models
+too, *every* node type registered in the factory is listed, used or not,
+built-ins included. A ``<BehaviorTree>`` is not a node type and gets no model.
 
 UIDs and full paths (how our executor must number nodes)
 =========================================================
@@ -155,6 +189,8 @@ one, otherwise by ``ID::uid``. Examples: ``Sequence::1``, ``fb``,
 ``Sub::6``, ``Sub::6/Fallback::7``, ``Outer::22/Sub::24/B::26``. Watch for
 ``<SubTree ID="Sub" name="Sub"/>``: the node's path is ``Sub::14``, but the
 subtree instance's path, and so the prefix of everything inside it, is ``Sub``.
+Our tree builder (:mod:`toolkit.execute.build`) numbers and names nodes by
+these rules.
 """
 
 from __future__ import annotations
@@ -162,11 +198,19 @@ from __future__ import annotations
 import os
 import struct
 from dataclasses import dataclass, field
-from typing import BinaryIO, Iterable
+from typing import TYPE_CHECKING, BinaryIO, Iterable, Mapping
+
+from ..builtins import BUILTINS
+from ..palette import DIRECTION_TAGS, KIND_TAGS, NodeModel, Palette, PortModel, port_name_problem
+from .nodes.base import POST_CONDITIONS, PRE_CONDITIONS
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .nodes.base import TreeNode
+    from .tree import ExecTree
 
 __all__ = [
-    "STATUS_CODES", "STATUS_NAMES", "MAGIC", "PROTOCOL_VERSION", "BTCPP_VERSIONS",
-    "PortModel", "NodeModel", "LogNode", "LogTree", "builtin_models", "tree_xml",
+    "STATUS_CODES", "STATUS_NAMES", "MAGIC", "PROTOCOL_VERSION",
+    "LogNode", "LogTree", "log_tree", "tree_xml",
     "BtlogWriter", "BtlogFile", "read_btlog", "unordered_order",
 ]
 
@@ -181,16 +225,7 @@ _PREFIX_SIZE = len(MAGIC) + 1 + 4          # magic, protocol byte, XML length
 _RECORD_SIZE = 9
 _MAX_RELATIVE_US = (1 << 48) - 1
 
-#: BT.CPP versions whose built-in node models :func:`builtin_models` knows.
-BTCPP_VERSIONS = ("4.8.2", "4.10.0")
-
-_PRE_CONDITIONS = ("_failureIf", "_successIf", "_skipIf", "_while")      # PreCond enum order
-_POST_CONDITIONS = ("_onHalted", "_onFailure", "_onSuccess", "_post")    # PostCond enum order
-_SCRIPT_ATTRIBUTES = _PRE_CONDITIONS + _POST_CONDITIONS
-_RESERVED = frozenset(_SCRIPT_ATTRIBUTES + ("name", "ID", "_autoremap"))
-_FORBIDDEN_PORT_CHARS = frozenset(" \t\n\r<>&\"'/\\:*?|.")       # 4.10 findForbiddenChar
-_KINDS = ("Action", "Condition", "Control", "Decorator", "SubTree")
-_DIRECTIONS = ("input", "output", "inout")
+_SCRIPT_ATTRIBUTES = PRE_CONDITIONS + POST_CONDITIONS     # the PreCond, then the PostCond enum order
 
 
 # --------------------------------------------------------------------------------------
@@ -303,207 +338,6 @@ def unordered_order(keys: Iterable[str]) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------
-# Models (what WriteTreeToXML reads from the factory's manifests)
-# --------------------------------------------------------------------------------------
-
-@dataclass
-class PortModel:
-    """One port of a node model, as BT.CPP's ``PortInfo`` would print it.
-
-    ``type``: the demangled C++ type name (``"std::string"``, ``"int"``,
-    ``"BT::AnyTypeAllowed"`` for an untyped port). ``None`` means ``void`` and
-    leaves out the ``type`` attribute. ``default``: BT.CPP's
-    ``defaultValueString()`` (``"false"``, ``"1"``, ``"SUCCESS"``, ``"{key}"``);
-    ``None`` means no default.
-    """
-
-    name: str
-    direction: str = "input"            # "input" | "output" | "inout"
-    type: str | None = None
-    default: str | None = None
-    description: str = ""
-
-    def __post_init__(self) -> None:
-        if self.direction not in _DIRECTIONS:
-            raise ValueError(f"port {self.name!r}: direction must be one of {_DIRECTIONS}, "
-                             f"not {self.direction!r}")
-
-
-@dataclass
-class NodeModel:
-    """A registered node type (BT.CPP's ``TreeNodeManifest``).
-
-    ``kind`` is the model's element name: ``Action``, ``Condition``, ``Control``,
-    ``Decorator`` or ``SubTree``. List ``ports`` in *declaration* order, the
-    order a C++ ``providedPorts()`` would list them in ``return {...};``.
-    :func:`tree_xml` reorders them into libstdc++'s ``unordered_map`` order, which
-    is how BT.CPP prints them. If ``ports`` already follow BT.CPP's iteration
-    order (as in the built-in tables, copied from BT.CPP's output), set
-    ``btcpp_order=True`` and they are used as they are. ``metadata`` is a list of
-    ``(key, value)`` pairs, the ``<MetadataFields>`` of the model.
-    """
-
-    registration_id: str
-    kind: str
-    ports: list[PortModel] = field(default_factory=list)
-    metadata: list[tuple[str, str]] = field(default_factory=list)
-    btcpp_order: bool = False
-
-    def __post_init__(self) -> None:
-        if self.kind not in _KINDS:
-            raise ValueError(f"model {self.registration_id!r}: kind must be one of {_KINDS}, "
-                             f"not {self.kind!r}")
-
-    def ordered_ports(self) -> list[PortModel]:
-        """The ports in the order BT.CPP iterates (and prints) them."""
-        if self.btcpp_order:
-            return list(self.ports)
-        by_name: dict[str, PortModel] = {}
-        for port in self.ports:               # the first declaration of a name wins, like insert()
-            by_name.setdefault(port.name, port)
-        return [by_name[name] for name in unordered_order(by_name)]
-
-
-def _p(direction: str, name: str, type_: str | None, default: str | None = None,
-       description: str = "") -> PortModel:
-    return PortModel(name, direction, type_, default, description)
-
-
-_NO_PORTS: tuple = ()
-_IF_EMPTY = "Status to return if queue is empty: SUCCESS, FAILURE, SKIPPED"
-
-
-def _loop_ports(value_type: str, queue_type: str) -> tuple:
-    return (_p("output", "value", value_type),
-            _p("input", "if_empty", "BT::NodeStatus", "SUCCESS", _IF_EMPTY),
-            _p("inout", "queue", queue_type))
-
-
-def _switch_ports(cases: int) -> tuple:
-    # SwitchNode<N>::providedPorts() inserts "variable", then case_1..case_N, one by one.
-    names = ["variable"] + [f"case_{i}" for i in range(1, cases + 1)]
-    return tuple(_p("input", name, "std::string") for name in unordered_order(names))
-
-
-def _queue_type(element: str) -> str:
-    return f"std::shared_ptr<std::deque<{element}, std::allocator<{element}> > >"
-
-
-# Built-in manifests of BT.CPP 4.8.2 as WriteTreeToXML prints them (kind, ID, ports in
-# BT.CPP's iteration order). Port descriptions are data that must match byte for byte.
-_BUILTINS_4_8_2: tuple = (
-    ("Action", "AlwaysFailure", _NO_PORTS),
-    ("Action", "AlwaysSuccess", _NO_PORTS),
-    ("Control", "AsyncFallback", _NO_PORTS),
-    ("Control", "AsyncSequence", _NO_PORTS),
-    ("Decorator", "Delay", (
-        _p("input", "delay_msec", "unsigned int", None, "Tick the child after a few milliseconds"),)),
-    ("Control", "Fallback", _NO_PORTS),
-    ("Decorator", "ForceFailure", _NO_PORTS),
-    ("Decorator", "ForceSuccess", _NO_PORTS),
-    ("Control", "IfThenElse", _NO_PORTS),
-    ("Decorator", "Inverter", _NO_PORTS),
-    ("Decorator", "KeepRunningUntilFailure", _NO_PORTS),
-    ("Decorator", "LoopBool", _loop_ports("bool", _queue_type("bool"))),
-    ("Decorator", "LoopDouble", _loop_ports("double", _queue_type("double"))),
-    ("Decorator", "LoopInt", _loop_ports("int", _queue_type("int"))),
-    ("Decorator", "LoopString", _loop_ports("std::string", _queue_type("std::string"))),
-    ("Control", "Parallel", (
-        _p("input", "failure_count", "int", "1",
-           "number of children that need to fail to trigger a FAILURE"),
-        _p("input", "success_count", "int", "-1",
-           "number of children that need to succeed to trigger a SUCCESS"))),
-    ("Control", "ParallelAll", (
-        _p("input", "max_failures", "int", "1",
-           "If the number of children returning FAILURE exceeds this value, "
-           "ParallelAll returns FAILURE"),)),
-    ("Decorator", "Precondition", (
-        _p("input", "else", "BT::NodeStatus", "FAILURE", "Return status if condition is false"),
-        _p("input", "if", "std::string"))),
-    ("Control", "ReactiveFallback", _NO_PORTS),
-    ("Control", "ReactiveSequence", _NO_PORTS),
-    ("Decorator", "Repeat", (
-        _p("input", "num_cycles", "int", None,
-           "Repeat a successful child up to N times. Use -1 to create an infinite loop."),)),
-    ("Decorator", "RetryUntilSuccessful", (
-        _p("input", "num_attempts", "int", None,
-           "Execute again a failing child up to N times. Use -1 to create an infinite loop."),)),
-    ("Decorator", "RunOnce", (
-        _p("input", "then_skip", "bool", "true",
-           "If true, skip after the first execution, otherwise return the same NodeStatus "
-           "returned once by the child."),)),
-    ("Action", "Script", (
-        _p("input", "code", "std::string", None, "Piece of code that can be parsed"),)),
-    ("Condition", "ScriptCondition", (
-        _p("input", "code", "BT::AnyTypeAllowed", None,
-           "Piece of code that can be parsed. Must return false or true"),)),
-    ("Control", "Sequence", _NO_PORTS),
-    ("Control", "SequenceWithMemory", _NO_PORTS),
-    ("Action", "SetBlackboard", (
-        _p("inout", "output_key", "BT::AnyTypeAllowed", None,
-           "Name of the blackboard entry where the value should be written"),
-        _p("input", "value", "BT::AnyTypeAllowed", None, "Value to be written into the output_key"))),
-    ("Decorator", "SkipUnlessUpdated", (_p("input", "entry", "BT::Any", None, "Entry to check"),)),
-    ("Action", "Sleep", (_p("input", "msec", "unsigned int"),)),
-    ("SubTree", "SubTree", (
-        _p("input", "_autoremap", "bool", "false",
-           "If true, all the ports with the same name will be remapped"),)),
-    ("Control", "Switch2", _switch_ports(2)),
-    ("Control", "Switch3", _switch_ports(3)),
-    ("Control", "Switch4", _switch_ports(4)),
-    ("Control", "Switch5", _switch_ports(5)),
-    ("Control", "Switch6", _switch_ports(6)),
-    ("Decorator", "Timeout", (
-        _p("input", "msec", "unsigned int", None,
-           "After a certain amount of time, halt() the child if it is still running."),)),
-    ("Action", "UnsetBlackboard", (
-        _p("input", "key", "std::string", None, "Key of the entry to remove"),)),
-    ("Decorator", "WaitValueUpdate", (_p("input", "entry", "BT::Any", None, "Entry to check"),)),
-    ("Action", "WasEntryUpdated", (_p("input", "entry", "BT::Any", None, "Entry to check"),)),
-    ("Control", "WhileDoElse", _NO_PORTS),
-)
-
-
-def _builtins_4_10_0() -> tuple:
-    untyped = "BT::AnyTypeAllowed"
-    loops = {"LoopBool": "bool", "LoopDouble": "double", "LoopInt": "int", "LoopString": "std::string"}
-    rows = []
-    for kind, rid, ports in _BUILTINS_4_8_2:
-        if rid in loops:
-            ports = _loop_ports(loops[rid], untyped)   # same names, so the same order
-        rows.append((kind, rid, ports))
-    rows.append(("Control", "TryCatch", (
-        _p("input", "catch_on_halt", "bool", "false",
-           "If true, execute the catch child when the node is halted during the try-block"),)))
-    return tuple(rows)
-
-
-_BUILTIN_TABLES = {"4.8.2": _BUILTINS_4_8_2, "4.10.0": _builtins_4_10_0()}
-_VERSION_ALIASES = {"4.8": "4.8.2", "4.8.2": "4.8.2", "4.10": "4.10.0", "4.10.0": "4.10.0"}
-
-
-def _resolve_version(version: str) -> str:
-    try:
-        return _VERSION_ALIASES[version]
-    except KeyError:
-        raise ValueError(f"unknown BT.CPP version {version!r}: the built-in node models are "
-                         f"known for {', '.join(BTCPP_VERSIONS)}") from None
-
-
-def builtin_models(version: str = "4.10.0") -> dict[str, NodeModel]:
-    """The models of BT.CPP's built-in node types (every ``BehaviorTreeFactory`` has them).
-
-    ``version``: ``"4.8.2"`` (checked against the real library) or ``"4.10.0"``
-    (from the source). ``"4.8"`` and ``"4.10"`` are accepted too. Returns fresh
-    objects, which the caller may change.
-    """
-    table = _BUILTIN_TABLES[_resolve_version(version)]
-    return {rid: NodeModel(rid, kind, [PortModel(p.name, p.direction, p.type, p.default, p.description)
-                                       for p in ports], btcpp_order=True)
-            for kind, rid, ports in table}
-
-
-# --------------------------------------------------------------------------------------
 # The instantiated tree, as the executor describes it
 # --------------------------------------------------------------------------------------
 
@@ -513,12 +347,14 @@ class LogNode:
 
     ``ports``: the node's XML attributes in document order, as written (values
     not escaped, ``{=}`` left alone). It may also hold the ``_failureIf``-style
-    scripts. Anything that is not a BT.CPP port name or one of those scripts is
+    scripts. Anything that is not a port name (BT.CPP 4.10's rules,
+    :func:`toolkit.palette.port_name_problem`) or one of those scripts is
     ignored, e.g. ``name``, ``ID``, ``_autoremap``, ``_description``. Default
     values from the model are filled in by :func:`tree_xml`; they need not be
     here. ``children``: the child nodes of a control or decorator. A SubTree
     node's children (empty, or the root of its subtree) are not written; its
-    contents come from :attr:`LogTree.subtrees`.
+    contents come from :attr:`LogTree.subtrees`. :func:`log_tree` leaves them
+    empty.
     """
 
     uid: int
@@ -542,31 +378,67 @@ class LogTree:
     ``name`` equal to its ID. The two are told apart by the prefix of the
     instance root's ``full_path``.
 
-    ``models``: the models of the node types *registered in the factory* that
-    are not BT.CPP built-ins, i.e. the whole palette, used or not, because BT.CPP
-    lists every registered type. The built-ins of ``btcpp_version`` are always
-    added (FileLogger2 asks for them); a model here with a built-in's name
-    replaces it. A registration ID that the tree uses but that has no model gets
-    a guessed one: Action for a leaf, Decorator with one child, Control
-    otherwise, with its ports untyped inputs in first-seen order. Pass real
-    models to get BT.CPP's bytes. A port that a node uses but its model lacks
-    is written as an input; BT.CPP itself would have refused such a tree.
-
-    ``btcpp_version``: which built-in table to embed, ``"4.10.0"`` (our
-    executor's semantics) or ``"4.8.2"``.
+    ``models``: registration ID -> :class:`toolkit.palette.NodeModel` of the
+    node types *registered in the factory* that are not built-ins, i.e. the
+    whole palette, used or not, because BT.CPP lists every registered type. The
+    built-ins of :data:`toolkit.builtins.BUILTINS` are always added
+    (FileLogger2 asks for them); a model here with a built-in's name replaces
+    it. A registration ID that the tree uses but that has no model gets a
+    guessed one: Action for a leaf, Decorator with one child, Control
+    otherwise, with its ports untyped inputs in first-seen order. A port that a
+    node uses but its model lacks is written as an input; BT.CPP itself would
+    have refused such a tree.
     """
 
     subtrees: list[tuple[str, LogNode]]
     models: dict[str, NodeModel] = field(default_factory=dict)
-    btcpp_version: str = "4.10.0"
 
 
-def _is_port_name(name: str, version: str) -> bool:
-    if not name or not ("a" <= name[0] <= "z" or "A" <= name[0] <= "Z"):
-        return False
-    if version != "4.8.2" and any(c in _FORBIDDEN_PORT_CHARS for c in name):
-        return False
-    return name not in _RESERVED
+def _log_node(node: "TreeNode") -> LogNode:
+    ports = dict(node.ports)
+    for names, scripts in ((PRE_CONDITIONS, node.pre_scripts), (POST_CONDITIONS, node.post_scripts)):
+        for name, script in zip(names, scripts or ()):
+            if script is not None:
+                ports[name] = script.source
+    if node.registration_id == "SubTree":
+        # Its child is the root of the subtree instance, which has its own <BehaviorTree>.
+        return LogNode(node.uid, "SubTree", node.name, node.full_path, ports, [],
+                       getattr(node, "subtree_id", None))
+    return LogNode(node.uid, node.registration_id, node.name, node.full_path, ports,
+                   [_log_node(child) for child in node.children])
+
+
+def log_tree(tree: "ExecTree", palette: Palette | None = None) -> LogTree:
+    """The :class:`LogTree` of a tree our executor instantiated (:mod:`toolkit.execute.build`).
+
+    UIDs, names, full paths and the order of the subtree instances are the
+    builder's, which follows BT.CPP's rules. Each node's ``ports`` are its port
+    attributes plus the sources of its ``_failureIf``-style scripts. The models
+    are every non-built-in model the tree's nodes use, and all of
+    ``palette.nodes`` when a palette is given (BT.CPP lists every registered
+    type). A node without a model (a scripted stub, say) gets a guessed one
+    unless the palette has its type. The module docstring says which SubTree
+    details cannot be told from the instantiated tree.
+    """
+    models: dict[str, NodeModel] = dict(palette.nodes) if palette is not None else {}
+    for node in tree.nodes:
+        model = node.model
+        if model is not None and node.registration_id not in BUILTINS.nodes:
+            models[node.registration_id] = model
+    subtrees = []
+    for tree_id, _instance, root in tree.subtrees:
+        if root is None:
+            raise ValueError(f"subtree instance {tree_id!r} was not built")
+        subtrees.append((tree_id, _log_node(root)))
+    return LogTree(subtrees, models)
+
+
+# --------------------------------------------------------------------------------------
+# The XML
+# --------------------------------------------------------------------------------------
+
+def _is_port_name(name: str) -> bool:
+    return port_name_problem(name) is None
 
 
 def _is_blackboard_pointer(value: str) -> bool:
@@ -596,20 +468,26 @@ def _walk(node: LogNode) -> Iterable[LogNode]:
             stack.extend(reversed(current.children))
 
 
-def _port_attributes(node: LogNode, model: NodeModel | None, version: str) -> list[tuple[str, str]]:
+def _ordered_ports(model: NodeModel) -> list[PortModel]:
+    """The model's ports in the order a ``PortsList`` filled in declaration order iterates."""
+    ports: Mapping[str, PortModel] = model.ports
+    return [ports[name] for name in unordered_order(ports)]
+
+
+def _port_attributes(node: LogNode, model: NodeModel | None) -> list[tuple[str, str]]:
     remap = _UnorderedMap()                      # PortsRemapping port_remap, filled by operator[]
     scripts: dict[str, str] = {}
     for name, value in node.ports.items():
         if name in _SCRIPT_ATTRIBUTES:
             scripts[name] = value
-        elif _is_port_name(name, version):
+        elif _is_port_name(name):
             remap.set(name, value)
 
     inputs, outputs = _UnorderedMap(), _UnorderedMap()
     if node.registration_id == "SubTree":
         inputs = remap                           # config.input_ports = port_remap
     else:
-        ordered = model.ordered_ports() if model is not None else []
+        ordered = _ordered_ports(model) if model is not None else []
         direction = {port.name: port.direction for port in ordered}
         for name, value in remap.items():
             d = direction.get(name, "input")     # BT.CPP would have refused an unknown port
@@ -654,51 +532,49 @@ def _subtree_paths(tree: LogTree) -> list[str]:
 
 def _guess_model(rid: str, nodes: list[LogNode]) -> NodeModel:
     children = max(len(n.children) for n in nodes)
-    kind = "Action" if children == 0 else "Decorator" if children == 1 else "Control"
+    kind = "action" if children == 0 else "decorator" if children == 1 else "control"
     seen: dict[str, None] = {}
     for node in nodes:
         for name in node.ports:
             seen.setdefault(name)
-    return NodeModel(rid, kind, [PortModel(name, "input") for name in seen
-                                 if _is_port_name(name, "4.10.0")])
+    return NodeModel(rid, kind, {name: PortModel(name, "input", "any") for name in seen if _is_port_name(name)})
 
 
-def _all_models(tree: LogTree, version: str) -> dict[str, NodeModel]:
-    models = builtin_models(version)
+def _all_models(tree: LogTree) -> dict[str, NodeModel]:
+    models = dict(BUILTINS.nodes)
     models.update(tree.models)
     used: dict[str, list[LogNode]] = {}
     for _, root in tree.subtrees:
         for node in _walk(root):
-            used.setdefault(node.registration_id, []).append(node)
+            if node.registration_id != "SubTree":     # a SubTree's ports are its remapping
+                used.setdefault(node.registration_id, []).append(node)
     for rid, nodes in used.items():
         if rid not in models:
             models[rid] = _guess_model(rid, nodes)
     return models
 
 
-def _model_lines(model: NodeModel, out: list[str]) -> None:
+def _model_lines(rid: str, model: NodeModel, out: list[str]) -> None:
     indent = " " * 8
     body: list[str] = []
-    for port in model.ordered_ports():
+    for port in _ordered_ports(model):
         attrs = [("name", port.name)]
-        if port.type is not None:
-            attrs.append(("type", port.type))
+        cpp_type = port.export_type()
+        if cpp_type:
+            attrs.append(("type", cpp_type))
         if port.default is not None:
             attrs.append(("default", port.default))
-        tag = f"{port.direction}_port"
+        tag = DIRECTION_TAGS[port.direction]
         if port.description:
             body.append(f"{indent}    <{tag}{_attrs(attrs)}>{_escape_text(port.description)}</{tag}>")
         else:
             body.append(f"{indent}    <{tag}{_attrs(attrs)}/>")
-    if model.metadata:
-        body.append(f"{indent}    <MetadataFields>")
-        body.extend(f"{indent}        <Metadata{_attrs([(k, v)])}/>" for k, v in model.metadata)
-        body.append(f"{indent}    </MetadataFields>")
-    head = f"{indent}<{model.kind}{_attrs([('ID', model.registration_id)])}"
+    kind = KIND_TAGS[model.kind]
+    head = f"{indent}<{kind}{_attrs([('ID', rid)])}"
     if body:
         out.append(head + ">")
         out.extend(body)
-        out.append(f"{indent}</{model.kind}>")
+        out.append(f"{indent}</{kind}>")
     else:
         out.append(head + "/>")
 
@@ -706,14 +582,15 @@ def _model_lines(model: NodeModel, out: list[str]) -> None:
 def tree_xml(tree: LogTree) -> str:
     """The XML that BT.CPP's FileLogger2 embeds for this tree.
 
-    This is ``WriteTreeToXML(tree, true, true)``; the module docstring describes it.
-    For trees whose nodes are described faithfully (UIDs, names, paths, the XML
-    attributes, the factory's models) the result is byte-identical to BT.CPP's.
+    This is ``WriteTreeToXML(tree, true, true)``; the module docstring describes it
+    and says which parts are byte-identical to BT.CPP's output: the
+    ``<BehaviorTree>`` sections are, for trees whose nodes are described
+    faithfully (UIDs, names, paths, the XML attributes, models with BT.CPP's
+    port directions and defaults); the ``<TreeNodesModel>`` holds our models.
     """
     if not tree.subtrees:
         raise ValueError("the tree has no subtrees: the main tree must come first")
-    version = _resolve_version(tree.btcpp_version)
-    models = _all_models(tree, version)
+    models = _all_models(tree)
     lines = ['<root BTCPP_format="4">']
 
     def add(node: LogNode, depth: int) -> None:
@@ -727,7 +604,7 @@ def tree_xml(tree: LogTree) -> str:
         else:
             head = [("name", node.name)]
             children = node.children
-        attrs = head + [("_uid", str(node.uid))] + _port_attributes(node, models.get(rid), version)
+        attrs = head + [("_uid", str(node.uid))] + _port_attributes(node, models.get(rid))
         if children:
             lines.append(f"{indent}<{rid}{_attrs(attrs)}>")
             for child in children:
@@ -744,7 +621,7 @@ def tree_xml(tree: LogTree) -> str:
     if models:
         lines.append("    <TreeNodesModel>")
         for rid in sorted(models, key=lambda r: r.encode("utf-8")):   # std::map<std::string>
-            _model_lines(models[rid], lines)
+            _model_lines(rid, models[rid], lines)
         lines.append("    </TreeNodesModel>")
     else:
         lines.append("    <TreeNodesModel/>")
