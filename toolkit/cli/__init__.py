@@ -17,7 +17,7 @@ import sys
 
 from ..errors import BtgenError
 
-COMMANDS = ("validate", "palette", "xsd", "migrate", "tick")
+COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run")
 
 
 def build_parser() -> argparse.ArgumentParser:

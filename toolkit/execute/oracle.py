@@ -75,6 +75,11 @@ def run_scripted_btcpp(xml: str | Document, outcomes: Mapping[str, str], ticks: 
     def halted(node):
         events.append(f"{node.name()}:halt")
 
+    if ticks <= 0:
+        # Not even built: BT.CPP halts every node when a tree is destroyed, running each
+        # ``_onHalted`` script, and a script that throws there (a key no tick has created
+        # yet) aborts the process.
+        return []
     factory = bt.BehaviorTreeFactory()
     factory.register_simple_stateful_action(STUB_TYPE, step, step, halted)
     try:
