@@ -94,6 +94,8 @@ nodes:
   RoundRobin:
     kind: control
     description: Tick children in turn, starting after the last one that ran, until one succeeds.
+    ports:
+      wrap_around: {type: bool, default: false, description: "After the last child fails, start again from the first instead of failing."}
   RateController:
     kind: decorator
     description: Tick the child at most at the given frequency.

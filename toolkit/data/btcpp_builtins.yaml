@@ -185,12 +185,12 @@ nodes:
     kind: decorator
     description: Tick the child only if the blackboard entry changed since the last tick; otherwise return SKIPPED.
     ports:
-      entry: {type: any, required: true, description: "Blackboard entry to watch."}
+      entry: {type: any, cpp_type: "BT::Any", required: true, description: "Blackboard entry to watch."}
   WaitValueUpdate:
     kind: decorator
     description: Return RUNNING until the blackboard entry changes, then tick the child.
     ports:
-      entry: {type: any, required: true, description: "Blackboard entry to watch."}
+      entry: {type: any, cpp_type: "BT::Any", required: true, description: "Blackboard entry to watch."}
   # ------------------------------------------------------------------- actions
   AlwaysSuccess:
     kind: action
@@ -228,4 +228,4 @@ nodes:
     kind: action
     description: SUCCESS if the blackboard entry changed since the last tick, FAILURE otherwise.
     ports:
-      entry: {type: any, required: true, description: "Blackboard entry to check."}
+      entry: {type: any, cpp_type: "BT::Any", required: true, description: "Blackboard entry to check."}

@@ -27,10 +27,23 @@ _NUMERIC = ("int", "unsigned", "double")
 _SCALARS = ("string", "int", "unsigned", "double", "bool", "NodeStatus")
 
 
-def storage_type(type_name: str | None) -> str | None:
-    """How a port type is stored: scalars as themselves, ``any`` untyped, the rest as strings."""
-    if type_name is None or type_name == "any":
+#: entry types of ports declared without a type: BT.CPP's ``AnyTypeAllowed`` and ``BT::Any``
+ANY_ALLOWED = "any"
+ANY_VALUE = "Any"
+UNTYPED = (None, ANY_ALLOWED, ANY_VALUE)
+
+
+def storage_type(type_name: str | None, cpp_type: str | None = None) -> str | None:
+    """How a port type is stored: scalars as themselves, untyped ports as ``any``/``Any``, the rest as strings.
+
+    ``any`` (``AnyTypeAllowed``) and ``Any`` (``BT::Any``) differ in one place:
+    SetBlackboard's string conversion, which BT.CPP cannot do for either (it
+    stores nothing for the first and throws for the second).
+    """
+    if type_name is None:
         return None
+    if type_name == "any":
+        return ANY_VALUE if cpp_type in ("BT::Any", "Any") else ANY_ALLOWED
     return type_name if type_name in _SCALARS else STRING_LIKE
 
 
@@ -48,7 +61,7 @@ class Entry:
 
 def convert(value: Any, type_name: str | None) -> Any:
     """Convert a value for an entry or port of ``type_name``; strings are parsed."""
-    if type_name is None or value is None:
+    if type_name in UNTYPED or value is None:
         return value
     if isinstance(value, str):
         if type_name == STRING_LIKE:
@@ -138,8 +151,11 @@ class Blackboard:
                 return self.parent.find(key)
         return None
 
-    def create(self, key: str, type_name: str | None = None) -> Entry:
-        """The entry for ``key``, created where remapping says it lives if missing."""
+    def create(self, key: str, type_name: str | None = ANY_ALLOWED) -> Entry:
+        """The entry for ``key``, created where remapping says it lives if missing.
+
+        Without a type the entry is ``AnyTypeAllowed``, as a script's ``:=`` creates it.
+        """
         if key.startswith("@"):
             if "@" in key[1:]:
                 raise BlackboardError("character '@' used multiple times in the key")
@@ -152,25 +168,23 @@ class Blackboard:
                 return self.parent.create(self._remap[key], type_name)
             if self.autoremap and not key.startswith("_"):
                 return self.parent.create(key, type_name)
-        entry = Entry(type_name=storage_type(type_name))
+        entry = Entry(type_name=type_name if type_name in UNTYPED else storage_type(type_name))
         self._storage[key] = entry
         return entry
 
-    def declare(self, key: str, type_name: str | None) -> str | None:
+    def declare(self, key: str, type_name: str | None, cpp_type: str | None = None) -> str | None:
         """Create the entry a port points at, as BT.CPP does when it builds the tree.
 
-        Returns a message when the key was already declared with another
-        strongly-typed type (BT.CPP refuses such a tree), else None.
+        The first declaration fixes the entry's type. Returns a message when the
+        key was already declared with another strongly-typed type (BT.CPP refuses
+        such a tree, unless the first type was string), else None.
         """
-        wanted = storage_type(type_name)
+        wanted = storage_type(type_name, cpp_type)
         entry = self.find(key)
         if entry is None:
-            self.create(key, type_name)
+            self.create(key, wanted)
             return None
-        if entry.type_name is None and wanted is not None and entry.value is None:
-            entry.type_name = wanted
-            return None
-        if (entry.type_name is not None and wanted is not None and entry.type_name != wanted
+        if (entry.type_name not in UNTYPED and wanted not in UNTYPED and entry.type_name != wanted
                 and entry.type_name != STRING_LIKE):
             return (f"blackboard entry [{key}] was declared with type [{entry.type_name}] "
                     f"and is used as [{wanted}] elsewhere")
@@ -186,18 +200,15 @@ class Blackboard:
         return entry is not None and entry.value is not None
 
     def set(self, key: str, value: Any, type_name: str | None = None) -> Entry:
-        """Write a value, converting it to the entry's declared type."""
+        """Write a value from a port or the API, converting it to the entry's declared type."""
         entry = self.find(key)
         if entry is None:
             entry = self.create(key, type_name if type_name is not None else _type_of(value))
-        self.write(entry, value)
+        self.write(entry, convert(value, entry.type_name))
         return entry
 
     def write(self, entry: Entry, value: Any) -> None:
-        if entry.type_name is not None:
-            value = convert(value, entry.type_name)
-        elif entry.value is None and value is not None:
-            entry.type_name = None
+        """Store a value as it is (scripts compute BT.CPP's conversions themselves)."""
         entry.value = value
         entry.sequence_id += 1
         entry.stamp_ms = self._clock.now_ms() if self._clock is not None else 0.0

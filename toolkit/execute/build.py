@@ -28,7 +28,7 @@ from ..builtins import BUILTINS, V3_RENAMES
 from ..palette import NodeModel, Palette, PortModel
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
-from .blackboard import Blackboard, Entry
+from .blackboard import Blackboard, Entry, _type_of
 from .clock import SimClock
 from .errors import TreeBuildError
 from .nodes.actions import ACTIONS
@@ -181,8 +181,8 @@ class _Builder:
             if key is not None:
                 child_board.add_remapping(port_name, key)
             else:
-                child_board._storage[port_name] = Entry(_literal_value(value), None, 1,
-                                                        self.tree.clock.now_ms())
+                literal = _literal_value(value)
+                child_board._storage[port_name] = Entry(literal, _type_of(literal), 1, self.tree.clock.now_ms())
         uid = self._next_uid()
         name = element.attributes.get("name")
         node_name = name or tree_id
@@ -262,7 +262,7 @@ class _Builder:
                     raise TreeBuildError(f"the port {port_name!r} with value {value!r} cannot be converted: {problem}",
                                          path, line)
                 continue
-            clash = board.declare(key, port.type)
+            clash = board.declare(key, port.type, port.cpp_type)
             if clash:
                 raise TreeBuildError(clash, path, line)
 
@@ -294,13 +294,21 @@ def _as_bool(text: str, path: str, line: int | None) -> bool:
 
 
 def _literal_value(text: str) -> object:
-    """How BT.CPP 4.10 stores a SubTree's literal port: int, then double, else the string."""
+    """How BT.CPP 4.10 stores a SubTree's literal port: int, then double, else the string.
+
+    ``from_chars`` reads ``inf``/``nan`` as doubles and refuses out-of-range
+    reals (``1e400`` stays a string).
+    """
+    import math
+
     from ..porttypes import check_literal
 
     if text and "." not in text and "e" not in text and "E" not in text and check_literal(text, "int", (), "int64_t") is None:
         return int(text)
-    if text and check_literal(text, "double") is None and text.lower().lstrip("-") not in ("inf", "infinity", "nan"):
-        return float(text)
+    if text and check_literal(text, "double") is None:
+        number = float(text)
+        if math.isfinite(number) or text.lower().lstrip("-") in ("inf", "infinity", "nan"):
+            return number
     return text
 
 

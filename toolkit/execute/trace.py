@@ -53,6 +53,8 @@ class FailureRecord:
     absorber: str | None = None
     recovered: bool = False
     reached_root: bool = False
+    #: why a skill failed, when it says (``node.failure_reason``: "cube slipped", "path blocked"...)
+    reason: str | None = None
 
     def to_json(self) -> dict:
         return {"type": "failure", **asdict(self)}
@@ -167,7 +169,8 @@ class Tracer:
         ancestors.reverse()
         record = FailureRecord(self.tree.tick_count, self.tree.clock.now_ms(), node.uid, node.path,
                                node.registration_id, node.name, ancestors, resolved_ports(node),
-                               node.blackboard.snapshot() if self.snapshot_blackboard else {})
+                               node.blackboard.snapshot() if self.snapshot_blackboard else {},
+                               reason=getattr(node, "failure_reason", None))
         self.failures.append(record)
         self._pending.append((record, node, len(self._returns) - 1))
 

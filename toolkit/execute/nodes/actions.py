@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...porttypes import blackboard_key
+from ..blackboard import ANY_ALLOWED, ANY_VALUE, convert
 from ..errors import TickError, TreeBuildError
 from ..status import FAILURE, RUNNING, SUCCESS, Status
 from .base import ConditionNode, PortError, StatefulActionNode, SyncActionNode
@@ -83,7 +84,17 @@ class SetBlackboard(SyncActionNode):
             value = value_text
         if value is None:
             return FAILURE
-        board.set(output_key, value)
+        if destination is not None and isinstance(value, str) and destination.type_name not in (None, "string"):
+            if destination.type_name == ANY_ALLOWED:
+                value = None      # BT.CPP: an untyped entry has no string converter, so nothing is stored
+            elif destination.type_name == ANY_VALUE:
+                raise TickError(f"cannot convert the string {value!r} for the BT::Any entry [{output_key}]",
+                                self.path, self.line)
+            else:
+                value = convert(value, destination.type_name)
+        if destination is None:
+            destination = board.create(output_key, "string" if isinstance(value, str) else None)
+        board.write(destination, value)
         return SUCCESS
 
 
