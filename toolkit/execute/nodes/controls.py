@@ -21,8 +21,20 @@ def _idle_child(node) -> TickError:
     return TickError("a child returned IDLE", node.path, node.line)
 
 
-class Sequence(ControlNode):
+class _Ordered(ControlNode):
+    """Sequence, Fallback and SequenceWithMemory: tick children in order, remembering the current one.
+
+    They differ only in which outcome moves on to the next child (``advance_on``),
+    what the node returns once every child did (``finish_with``), whether an
+    instant child makes the node yield (``asynch``), and, for
+    SequenceWithMemory (``memory``), that a failure halts only the children from
+    the current one on and keeps the index, and that a halt keeps it too.
+    """
+
+    advance_on = SUCCESS
+    finish_with = SUCCESS
     asynch = False
+    memory = False
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -30,8 +42,9 @@ class Sequence(ControlNode):
         self.skipped = 0
 
     def halt(self) -> None:
-        self.current = 0
-        self.skipped = 0
+        if not self.memory:
+            self.current = 0
+            self.skipped = 0
         ControlNode.halt(self)
 
     def tick(self) -> Status:
@@ -46,11 +59,7 @@ class Sequence(ControlNode):
             result = child.execute_tick()
             if result is RUNNING:
                 return RUNNING
-            if result is FAILURE:
-                self.reset_children()
-                self.current = 0
-                return FAILURE
-            if result is SUCCESS:
+            if result is self.advance_on:
                 self.current += 1
                 if self.asynch and prev is IDLE and self.current < count and self.requires_wake_up():
                     self.emit_wake_up_signal()
@@ -58,108 +67,39 @@ class Sequence(ControlNode):
             elif result is SKIPPED:
                 self.current += 1
                 self.skipped += 1
-            else:
+            elif result is IDLE:
                 raise _idle_child(self)
+            else:  # the outcome that ends the node at once
+                if self.memory:
+                    self.halt_children(self.current)
+                else:
+                    self.reset_children()
+                    self.current = 0
+                return result
         all_skipped = self.skipped == count
         if self.current == count:
             self.reset_children()
             self.current = 0
             self.skipped = 0
-        return SKIPPED if all_skipped else SUCCESS
+        return SKIPPED if all_skipped else self.finish_with
 
 
-class AsyncSequence(Sequence):
+class Sequence(_Ordered):
+    pass
+
+
+class AsyncSequence(_Ordered):
     asynch = True
 
 
-class SequenceWithMemory(ControlNode):
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.current = 0
-        self.skipped = 0
-
-    def halt(self) -> None:
-        # BT.CPP keeps current_child_idx_ across a halt: the memory survives.
-        ControlNode.halt(self)
-
-    def tick(self) -> Status:
-        children = self.children
-        count = len(children)
-        if not is_active(self.status):
-            self.skipped = 0
-        self.set_status(RUNNING)
-        while self.current < count:
-            child = children[self.current]
-            prev = child.status
-            result = child.execute_tick()
-            if result is RUNNING:
-                return RUNNING
-            if result is FAILURE:
-                self.halt_children(self.current)
-                return FAILURE
-            if result is SUCCESS:
-                self.current += 1
-                if prev is IDLE and self.current < count and self.requires_wake_up():
-                    self.emit_wake_up_signal()
-                    return RUNNING
-            elif result is SKIPPED:
-                self.current += 1
-                self.skipped += 1
-            else:
-                raise _idle_child(self)
-        all_skipped = self.skipped == count
-        if self.current == count:
-            self.reset_children()
-            self.current = 0
-            self.skipped = 0
-        return SKIPPED if all_skipped else SUCCESS
+class SequenceWithMemory(_Ordered):
+    asynch = True   # it always yields after an instant child
+    memory = True
 
 
-class Fallback(ControlNode):
-    asynch = False
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.current = 0
-        self.skipped = 0
-
-    def halt(self) -> None:
-        self.current = 0
-        self.skipped = 0
-        ControlNode.halt(self)
-
-    def tick(self) -> Status:
-        children = self.children
-        count = len(children)
-        if not is_active(self.status):
-            self.skipped = 0
-        self.set_status(RUNNING)
-        while self.current < count:
-            child = children[self.current]
-            prev = child.status
-            result = child.execute_tick()
-            if result is RUNNING:
-                return RUNNING
-            if result is SUCCESS:
-                self.reset_children()
-                self.current = 0
-                return SUCCESS
-            if result is FAILURE:
-                self.current += 1
-                if self.asynch and prev is IDLE and self.current < count and self.requires_wake_up():
-                    self.emit_wake_up_signal()
-                    return RUNNING
-            elif result is SKIPPED:
-                self.current += 1
-                self.skipped += 1
-            else:
-                raise _idle_child(self)
-        all_skipped = self.skipped == count
-        if self.current == count:
-            self.reset_children()
-            self.current = 0
-            self.skipped = 0
-        return SKIPPED if all_skipped else FAILURE
+class Fallback(_Ordered):
+    advance_on = FAILURE
+    finish_with = FAILURE
 
 
 class AsyncFallback(Fallback):
