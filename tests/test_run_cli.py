@@ -82,3 +82,19 @@ def test_render_png(capsys, tmp_path):
     except Exception as exc:  # no OpenGL backend on this machine
         pytest.skip(f"rendering unavailable: {exc}")
     assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("task_file", sorted(TASKS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_task_reference_tree_succeeds(task_file):
+    """Each shipped task is solvable: its reference tree uses only the offered actions and reaches the goal."""
+    from toolkit.palette import find_palette
+    from toolkit.sim.world import load_world
+    from toolkit.verify.validator import ValidationOptions, validate_text
+
+    task = load_task(task_file)
+    tree = task.reference_path().read_text()
+    palette = find_palette(task.palette).bind(load_world(task.world).bindings())
+    report = validate_text(tree, palette, options=ValidationOptions(actions=set(task.actions)))
+    assert report.valid, [d.format() for d in report.errors]
+    result = run_episode(tree, task, seed=0)
+    assert result.success, (result.outcome, result.goal, result.failures[-1:] if result.failures else None)

@@ -36,7 +36,7 @@ from .nodes.base import POST_CONDITIONS, PRE_CONDITIONS, TreeNode
 from .nodes.controls import CONTROLS
 from .nodes.decorators import DECORATORS
 from .nodes.nav2 import NAV2, NAV2_MODELS
-from .skills import SkillNode, SkillRegistry
+from .skills import SkillNode, SkillRegistry, skill_node_class
 from .tree import ExecTree
 
 BUILTIN_CLASSES: dict[str, type] = {**CONTROLS, **DECORATORS, **ACTIONS}
@@ -142,7 +142,8 @@ class _Builder:
         kwargs = dict(ports=ports, model=model, blackboard=board, tree=self.tree, path=label_path,
                       full_path=full_path, uid=uid, line=element.line)
         if cls is SkillNode:
-            node = SkillNode(name, type_id, skill=self.skills.create(type_id), kind=kind, **kwargs)
+            skill = self.skills.create(type_id)
+            node = skill_node_class(skill, kind)(name, type_id, skill=skill, kind=kind, **kwargs)
         else:
             node = cls(name, type_id, **kwargs)
         self._conditions(node, element, label_path)

@@ -1,9 +1,13 @@
 """The skill registry: how a palette's leaf types get their behaviour.
 
-A *skill* implements one primitive (``MoveTo``, ``Pick``...). It is stateful,
-with BT.CPP's StatefulActionNode life cycle: ``on_start`` when the leaf is
-ticked while IDLE, ``on_running`` on later ticks while it is RUNNING, and
-``on_halted`` when a parent interrupts it. Each leaf instance in a tree gets
+A *skill* implements one primitive (``MoveTo``, ``Pick``...). An action skill
+is stateful, with BT.CPP's StatefulActionNode life cycle: ``on_start`` when
+the leaf is ticked while IDLE, ``on_running`` on later ticks while it is
+RUNNING, and ``on_halted`` when a parent interrupts it. A *condition* skill
+(the palette says ``kind: condition``) is asked afresh on every tick, as BT.CPP
+ticks a ConditionNode: its ``on_start`` runs each time. A skill registered
+with :meth:`SkillRegistry.function` is a synchronous action, run on every
+tick and never RUNNING, like BT.CPP's SimpleActionNode. Each leaf instance in a tree gets
 its own skill object from the registered factory, and reads and writes ports
 through the node it receives (``node.get_input("location")``,
 ``node.set_output("pose", p)``).
@@ -29,7 +33,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from .nodes.base import StatefulActionNode, TreeNode
+from .nodes.base import ConditionNode, StatefulActionNode, SyncActionNode, TreeNode
 from .status import SUCCESS, Status
 
 
@@ -103,8 +107,39 @@ class SkillRegistry:
         return out
 
 
+def skill_node_class(skill: Skill, kind: str) -> type:
+    """The node type BT.CPP would use for this leaf: condition, synchronous or stateful action."""
+    if kind == "condition":
+        return SkillCondition
+    if isinstance(skill, FunctionSkill):
+        return SkillFunction
+    return SkillNode
+
+
+class SkillCondition(ConditionNode):
+    """A palette condition: its skill's ``on_start`` answers on every tick."""
+
+    def __init__(self, *args, skill: Skill, kind: str = "condition", **kwargs):
+        super().__init__(*args, **kwargs)
+        self.skill = skill
+
+    def tick(self) -> Status:
+        return self.skill.on_start(self)
+
+
+class SkillFunction(SyncActionNode):
+    """A palette action registered as a function: run on every tick, finishing within it."""
+
+    def __init__(self, *args, skill: Skill, kind: str = "action", **kwargs):
+        super().__init__(*args, **kwargs)
+        self.skill = skill
+
+    def tick(self) -> Status:
+        return self.skill.on_start(self)
+
+
 class SkillNode(StatefulActionNode):
-    """A palette leaf whose behaviour is a registered skill."""
+    """A palette action whose behaviour is a stateful skill."""
 
     def __init__(self, *args, skill: Skill, kind: str = "action", **kwargs):
         super().__init__(*args, **kwargs)

@@ -105,8 +105,10 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
         return result
     try:
         sim = world.simulation(task.initial, task.faults, seed)
+        evaluate_goal(task.goal, sim)   # a goal with bad arguments fails now, not after the episode
     except SimError as exc:
-        raise BtgenError(error("P006", f"task {task.id}: {exc}", file=task.source)) from None
+        raise BtgenError(error("P006", f"task {task.id}: {exc}", file=task.source,
+                               hint="see specs/worlds/README.md for initial states, faults and goal predicates")) from None
     try:
         tree = build_tree(parse_document(tree_text), palette, skills=sim.skills(), clock=sim.clock)
     except ExecutionError as exc:
@@ -133,7 +135,7 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
                 result.outcome = "finished" if status is SUCCESS else "tree_failed"
                 break
             sim.step(task.tick_ms)
-            if sink is not None and sim.clock.now_ms() >= next_frame_ms:
+            if sink is not None and not sink.still and sim.clock.now_ms() >= next_frame_ms:
                 sink.add(sim.render(sink.width, sink.height))
                 next_frame_ms += frame_every_ms
             if progress is not None and tree.tick_count % 200 == 0:
@@ -145,7 +147,7 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
     settle_until = sim.clock.now_ms() + SETTLE_MS
     while sim.clock.now_ms() < settle_until:
         sim.step(task.tick_ms)
-        if sink is not None and sim.clock.now_ms() >= next_frame_ms:
+        if sink is not None and not sink.still and sim.clock.now_ms() >= next_frame_ms:
             sink.add(sim.render(sink.width, sink.height))
             next_frame_ms += frame_every_ms
     if sink is not None:

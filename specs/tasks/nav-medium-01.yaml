@@ -1,0 +1,14 @@
+id: nav-medium-01
+domain: navigation
+level: medium
+world: warehouse
+palette: mobile_base
+actions: [MoveTo, IsDoorOpen, OpenDoor]
+description: >
+  Bring the robot to the packing station. The short way is through door A; if that door is shut and will not open, go round by the north passage instead.
+faults:
+  - {kind: door_jammed, door: door_a}
+goal:
+  at: packing
+limits: {sim_seconds: 240, ticks: 5000}
+reference: reference/nav-medium-01.xml

@@ -1,0 +1,16 @@
+<root BTCPP_format="4" main_tree_to_execute="ChargeThenPack">
+  <BehaviorTree ID="ChargeThenPack">
+    <Sequence>
+      <Fallback>
+        <Inverter>
+          <IsBatteryLow min_battery="0.5"/>
+        </Inverter>
+        <Sequence>
+          <GoToDock/>
+          <Charge/>
+        </Sequence>
+      </Fallback>
+      <MoveTo location="packing"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
