@@ -13,5 +13,6 @@ goal:
   all:
     - stack: [red_large, green_medium, yellow_small]
     - holding_nothing: true
+    - arm_at: home
 limits: {sim_seconds: 90, ticks: 3000}
 reference: reference/manip-medium-01.xml

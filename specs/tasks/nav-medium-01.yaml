@@ -6,8 +6,15 @@ palette: mobile_base
 actions: [MoveTo, IsDoorOpen, OpenDoor]
 description: >
   Bring the robot to the packing station. The short way is through door A; if that door is shut and will not open, go round by the north passage instead.
-faults:
-  - {kind: door_jammed, door: door_a}
+variants:
+  - name: door_open
+    faults: []
+    limits: {sim_seconds: 30}
+  - name: door_shut_but_opens
+    faults: [{kind: door_closed, door: door_a}]
+    limits: {sim_seconds: 32}
+  - name: door_jammed
+    faults: [{kind: door_jammed, door: door_a}]
 goal:
   at: packing
 limits: {sim_seconds: 240, ticks: 5000}

@@ -91,10 +91,18 @@ class FrameSink:
 
 def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path | None = None,
                 trace: str | Path | None = None, progress: Callable[[str], None] | None = None,
-                fps: int = 20) -> EpisodeResult:
-    """Run one episode; user mistakes in the task or world raise :class:`BtgenError`."""
+                fps: int = 20, scenario: dict | None = None) -> EpisodeResult:
+    """Run one episode; user mistakes in the task or world raise :class:`BtgenError`.
+
+    ``scenario`` (one of :meth:`Task.scenarios`) gives the initial state, faults, goal and
+    limits; by default the task's own (or its first variant's).
+    """
     started = time.perf_counter()
     result = EpisodeResult(task=task.id, seed=seed)
+    if scenario is None:          # the task's own scenario, or its first variant
+        scenario = task.scenarios()[0]
+    initial, faults, goal_spec, limits = (scenario["initial"], scenario["faults"], scenario["goal"],
+                                          scenario["limits"])
     world = load_world(task.world)
     palette = find_palette(task.palette).bind(world.bindings())
     report = validate_text(tree_text, palette)
@@ -104,8 +112,8 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
         result.wall_seconds = time.perf_counter() - started
         return result
     try:
-        sim = world.simulation(task.initial, task.faults, seed)
-        evaluate_goal(task.goal, sim)   # a goal with bad arguments fails now, not after the episode
+        sim = world.simulation(initial, faults, seed)
+        evaluate_goal(goal_spec, sim)   # a goal with bad arguments fails now, not after the episode
     except SimError as exc:
         raise BtgenError(error("P006", f"task {task.id}: {exc}", file=task.source,
                                hint="see specs/worlds/README.md for initial states, faults and goal predicates")) from None
@@ -120,11 +128,11 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
     sink = FrameSink(render, fps) if render else None
     frame_every_ms = 1000.0 / fps
     next_frame_ms = 0.0
-    limit_ms = task.limits.sim_seconds * 1000.0
+    limit_ms = limits.sim_seconds * 1000.0
     status = None
     try:
         while True:
-            if tree.tick_count >= task.limits.ticks:
+            if tree.tick_count >= limits.ticks:
                 result.outcome = "tick_limit"
                 break
             if sim.clock.now_ms() >= limit_ms:
@@ -155,7 +163,7 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
             sink.add(sim.render(sink.width, sink.height))
         sink.close()
     summary = tracer.close()
-    goal = evaluate_goal(task.goal, sim)
+    goal = evaluate_goal(goal_spec, sim)
     result.root_status = status.value if status is not None else None
     result.goal_satisfied = goal.ok
     result.goal = goal.predicates

@@ -17,7 +17,8 @@ from ..errors import BtgenError, Diagnostic, error
 from ..yamlspec import check_keys, load_yaml_file
 
 TASK_KEYS = ("id", "domain", "level", "world", "palette", "actions", "description", "initial", "faults",
-             "goal", "structure", "limits", "reference", "tick_ms", "examples", "tags")
+             "variants", "goal", "structure", "limits", "reference", "tick_ms", "tags")
+VARIANT_KEYS = ("name", "initial", "faults", "goal", "limits")
 REQUIRED = ("id", "domain", "world", "palette", "description", "goal")
 LEVELS = ("easy", "medium", "hard")
 DOMAINS = ("navigation", "manipulation")
@@ -49,6 +50,25 @@ class Task:
     tick_ms: float = 50.0
     source: str | None = None
     tags: list[str] = field(default_factory=list)
+    #: alternative scenarios the same tree must also solve: {name, initial, faults}
+    variants: list[dict] = field(default_factory=list)
+
+    def scenarios(self) -> list[dict]:
+        """Each scenario to run: the task's own, or one per variant (initial merged, faults replaced)."""
+        if not self.variants:
+            return [{"name": "main", "initial": self.initial, "faults": self.faults, "goal": self.goal,
+                     "limits": self.limits}]
+        out = []
+        for index, variant in enumerate(self.variants):
+            initial = {**self.initial, **variant.get("initial", {})}
+            faults = variant.get("faults", self.faults)
+            limits = self.limits
+            if "limits" in variant:
+                limits = Limits(float(variant["limits"].get("sim_seconds", limits.sim_seconds)),
+                                int(variant["limits"].get("ticks", limits.ticks)))
+            out.append({"name": variant.get("name", f"variant{index + 1}"), "initial": initial, "faults": faults,
+                        "goal": variant.get("goal", self.goal), "limits": limits})
+        return out
 
     def reference_path(self) -> Path | None:
         if not self.reference:
@@ -114,6 +134,27 @@ def load_task(path: str | Path) -> Task:
     if not isinstance(faults, list) or not all(isinstance(f, dict) and "kind" in f for f in faults):
         problems.append(error("P006", "faults must be a list of mappings, each with a kind", file=source,
                               line=line("faults")))
+    variants = data.get("variants", []) or []
+    if not isinstance(variants, list):
+        problems.append(error("P006", "variants must be a list of {name, initial, faults}", file=source,
+                              line=line("variants")))
+        variants = []
+    for variant in variants:
+        problems += check_keys(variant, allowed=VARIANT_KEYS, what="variant", source=source)
+        if isinstance(variant, dict) and "goal" in variant:
+            check_goal(variant["goal"], source, getattr(variant, "line", None), problems)
+        if isinstance(variant, dict) and "limits" in variant:
+            problems += check_keys(variant["limits"], allowed=LIMIT_KEYS, what="variant limits", source=source)
+        if isinstance(variant, dict) and not isinstance(variant.get("faults", []) or [], list):
+            problems.append(error("P006", "a variant's faults must be a list", file=source,
+                                  line=getattr(variant, "line", None)))
+    structure = data.get("structure", []) or []
+    try:
+        from ..bench.structure import StructureError, validate_requirements
+
+        validate_requirements(structure)
+    except StructureError as exc:
+        problems.append(error("P006", f"structure: {exc}", file=source, line=line("structure")))
     limits = Limits()
     raw_limits = data.get("limits", {}) or {}
     problems += check_keys(raw_limits, allowed=LIMIT_KEYS, what="limits", source=source) if raw_limits else []
@@ -139,7 +180,7 @@ def load_task(path: str | Path) -> Task:
                 level=data.get("level", "easy"), actions=list(actions), initial=_plain(initial),
                 faults=[_plain(f) for f in faults], structure=_plain(data.get("structure", []) or []),
                 limits=limits, reference=data.get("reference"), tick_ms=tick_ms, source=source,
-                tags=list(data.get("tags", []) or []))
+                tags=list(data.get("tags", []) or []), variants=[_plain(v) for v in variants])
 
 
 def _plain(value: Any) -> Any:

@@ -1,0 +1,1 @@
+"""The benchmark: structural requirements of tasks, plausible wrong trees, and the kill rate."""
