@@ -17,7 +17,7 @@ import sys
 
 from ..errors import BtgenError
 
-COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run")
+COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run", "task", "compare", "generate")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -108,6 +108,8 @@ class Tracer:
         self.keep_transitions = keep_transitions
         self.snapshot_blackboard = snapshot_blackboard
         self.transitions: list[dict] = []
+        #: the last status other than IDLE each node reached (path -> status), for diagrams
+        self.last_status: dict[str, str] = {}
         self.failures: list[FailureRecord] = []
         self.summary = EpisodeSummary()
         self._transition_count = 0
@@ -141,6 +143,8 @@ class Tracer:
         record = {"type": "transition", "tick": self.tree.tick_count, "time_ms": time_ms, "uid": node.uid,
                   "path": node.path, "prev": prev.value, "status": new.value}
         self._transition_count += 1
+        if new.value != "IDLE":
+            self.last_status[node.path] = new.value
         if self.keep_transitions:
             self.transitions.append(record)
         self._emit(record)

@@ -47,6 +47,8 @@ class EpisodeResult:
     wall_seconds: float = 0.0
     final_state: dict = field(default_factory=dict)
     failures: list[dict] = field(default_factory=list)
+    #: node path -> the last status other than IDLE it reached (never ticked: absent)
+    node_status: dict = field(default_factory=dict)
     diagnostics: list[dict] = field(default_factory=list)
     error: str | None = None
 
@@ -172,6 +174,7 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
     result.sim_seconds = round(sim.clock.now_s(), 6)
     result.final_state = sim.state()
     result.failures = [f.to_json() for f in tracer.failures]
+    result.node_status = dict(tracer.last_status)
     if summary.error and not result.error:
         result.error = summary.error
     result.wall_seconds = time.perf_counter() - started
