@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 .PHONY: test conformance bench sysdeps clean help
 
 help:
-	@echo "make conformance  validate the shipped example trees against their palettes (the main job)"
+	@echo "make conformance  certify a generator on the benchmark tasks (GENERATOR=reference by default; reports in conformance-report/)"
 	@echo "make test         run the test suite"
 	@echo "make bench        validation and tick throughput beside BT.CPP (and py_trees), hostile-input timings"
 
@@ -35,9 +35,12 @@ export PYOPENGL_PLATFORM := osmesa
 test: $(STAMP) sysdeps
 	$(BIN)/python -m pytest -q
 
-conformance: $(STAMP)
-	$(BIN)/btgen validate examples/trees/nav_door_fallback.xml examples/trees/nav_plan_and_recover.xml --palette mobile_base
-	$(BIN)/btgen validate examples/trees/sort_cubes.xml examples/trees/stack_tower.xml --palette tabletop_manipulator
+# The main job: certify a generator on the benchmark tasks (GENERATOR=retrieval, command:..., openai:MODEL).
+GENERATOR ?= reference
+JOBS      ?= 2
+conformance: $(STAMP) sysdeps
+	$(BIN)/python -m pytest conformance/ -q -p no:cacheprovider --generator '$(GENERATOR)' -n $(JOBS) \
+	  --report conformance-report $(CONFORMANCE_ARGS)
 
 bench: $(STAMP) sysdeps
 	$(BIN)/python benchmarks/bench_validate.py

@@ -86,7 +86,8 @@ def test_render_png(capsys, tmp_path):
 
 @pytest.mark.parametrize("task_file", sorted(TASKS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_every_task_reference_tree_succeeds(task_file):
-    """Each shipped task is solvable: its reference tree uses only the offered actions and reaches the goal."""
+    """Each shipped task is solvable: its reference uses only the offered actions, meets the structural
+    requirements and reaches the goal in every scenario."""
     from toolkit.palette import find_palette
     from toolkit.sim.world import load_world
     from toolkit.verify.validator import ValidationOptions, validate_text
@@ -96,5 +97,11 @@ def test_every_task_reference_tree_succeeds(task_file):
     palette = find_palette(task.palette).bind(load_world(task.world).bindings())
     report = validate_text(tree, palette, options=ValidationOptions(actions=set(task.actions)))
     assert report.valid, [d.format() for d in report.errors]
-    result = run_episode(tree, task, seed=0)
-    assert result.success, (result.outcome, result.goal, result.failures[-1:] if result.failures else None)
+    from toolkit.bench.run import run_task
+    from toolkit.bench.structure import check_structure
+    from toolkit.tree.parse import parse_document
+
+    assert all(check.ok for check in check_structure(parse_document(tree), task.structure))
+    outcome = run_task(tree, task, seed=0)
+    assert outcome.success, [(name, e.outcome, e.goal) for name, e in zip(outcome.scenarios, outcome.episodes)
+                             if not e.success]

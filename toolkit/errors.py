@@ -75,6 +75,10 @@ CODES: dict[str, tuple[str, str]] = {
     # --- execution ---------------------------------------------------------------
     "T001": ("outcome script invalid", "OUTCOMES.json maps node names to strings of S, F, R, K, e.g. {\"detect\": \"RRS\"}"),
     "T002": ("scripted name not in the tree", "no node has this name attribute; check the spelling"),
+    # --- generators ----------------------------------------------------------------
+    "R001": ("unknown generator", "use reference, file:DIR, command:CMD, openai:MODEL, retrieval or an installed btgen.generators entry point"),
+    "R002": ("generator failed", "the generator's program, server or files gave no usable answer; see the message"),
+    "R003": ("generator timed out", "the generator ran past its time budget; raise --time-budget or use a faster generator"),
 }
 
 

@@ -55,8 +55,22 @@ _NODE_KEYS = ("kind", "description", "ports", "children")
 _PALETTE_KEYS = ("palette", "description", "nodes")
 
 
+class PortDirection:
+    """``is_input``/``is_output`` for any port-like record with a ``direction`` of input, output or inout."""
+
+    direction: str
+
+    @property
+    def is_input(self) -> bool:
+        return self.direction in ("input", "inout")
+
+    @property
+    def is_output(self) -> bool:
+        return self.direction in ("output", "inout")
+
+
 @dataclass(frozen=True)
-class PortModel:
+class PortModel(PortDirection):
     """One typed port of a node, as BT.CPP's ``providedPorts()`` would declare it."""
 
     name: str
@@ -68,14 +82,6 @@ class PortModel:
     description: str = ""
     cpp_type: str | None = None
     line: int | None = field(default=None, compare=False)
-
-    @property
-    def is_input(self) -> bool:
-        return self.direction in ("input", "inout")
-
-    @property
-    def is_output(self) -> bool:
-        return self.direction in ("output", "inout")
 
     def check_literal(self, value: str) -> str | None:
         """Why a literal (non-``{key}``) value cannot be given to this port, or None."""
