@@ -77,3 +77,25 @@ def test_xdist_gives_the_same_results_and_resume_skips_done_work(tmp_path):
     compare = subprocess.run([sys.executable, "-m", "toolkit", "compare", "serial", "par", "--history",
                               str(tmp_path / "history.sqlite")], cwd=REPO, capture_output=True, text=True)
     assert compare.returncode == 0 and "regressed" not in compare.stdout
+
+
+def test_mutant_command_generator_scores_the_kill_rate(tmp_path):
+    """The suite, fed every mutant of two tasks through ``command:``, measures what ``task check --mutants`` does."""
+    from toolkit.bench.killrate import kill_report
+    from toolkit.sim.task import load_task, tasks_dir
+
+    program = REPO / "examples" / "generators" / "mutant_generator.py"
+    tasks = ("manip-easy-01", "manip-easy-05")
+    reports = [kill_report(load_task(tasks_dir() / f"{task}.yaml")) for task in tasks]
+    k = max(report.total for report in reports)
+    result = suite(tmp_path, "--generator", f"command:{sys.executable} {program}", "--tasks",
+                   "manip-easy-0[15]", "--k", str(k), "--no-er")
+    assert result.returncode == 1      # mutants fail their tasks, so tests fail
+    data = json.loads((tmp_path / "report" / "results.json").read_text())
+    assert {a["task"] for a in data["attempts"]} == set(tasks)
+    assert all(a["outcome"] != "generator_error" for a in data["attempts"])
+    summary = subprocess.run([sys.executable, str(program), "--summarize", str(tmp_path / "report" / "results.json")],
+                             capture_output=True, text=True, check=True).stdout
+    killed = sum(len(report.killed) for report in reports)
+    total = sum(report.total for report in reports)
+    assert f"mutation kill rate: {killed}/{total} " in summary

@@ -301,6 +301,17 @@ def test_file_generator(tmp_path, requests):
     assert missing.candidates[0].error.startswith("R002:") and missing.error.startswith("R002:")
 
 
+def test_file_generator_reads_the_file_of_the_requested_sample(tmp_path, requests):
+    """Regression: the suite asks once per sample with n=1, so sample 1 must read T.1.xml, not T.xml."""
+    (tmp_path / "nav-easy-01.xml").write_text(TREE)
+    (tmp_path / "nav-easy-01.1.xml").write_text("sample one")
+    generator = get_generator(f"file:{tmp_path}")
+    second = GenerationRequest.from_json({**requests[("nav-easy-01", 0)].to_json(), "sample": 1})
+    assert second.sample == 1 and generator.generate(second).candidates[0].text == "sample one"
+    third = GenerationRequest.from_json({**second.to_json(), "sample": 2})
+    assert "nav-easy-01.2.xml" in generator.generate(third).candidates[0].error
+
+
 # --------------------------------------------------------------------------- command
 ECHO = '''
 import json, sys

@@ -91,7 +91,7 @@ def run_attempt(generator, task: Task, sample: int = 0, *, seed: int = 0, shots:
     record = AttemptRecord(task.id, task.level, task.domain, sample, sample_seed, getattr(generator, "name", "?"))
     palette = find_palette(task.palette).bind(load_world(task.world).bindings())
     request = request_for_task(task, shots=shots, examples=examples, n=1, seed=sample_seed,
-                               temperature=temperature, time_budget_s=time_budget_s)
+                               temperature=temperature, time_budget_s=time_budget_s, sample=sample)
     xml, report = _generate(generator, request, record, time_budget_s)
     if xml is not None:
         report = _check(xml, palette, task, record)
@@ -103,11 +103,12 @@ def run_attempt(generator, task: Task, sample: int = 0, *, seed: int = 0, shots:
         repair = GenerationRequest(kind="repair", task_id=request.task_id, description=request.description,
                                    actions=request.actions, examples=request.examples, n=1,
                                    seed=sample_seed + 1000 * attempts, temperature=temperature,
-                                   time_budget_s=time_budget_s, prompt=request.prompt, failure=failure, tree=xml)
+                                   time_budget_s=time_budget_s, prompt=request.prompt, failure=failure, tree=xml,
+                                   sample=sample)
         xml, report = _generate(generator, repair, record, time_budget_s, fallback=GenerationRequest(
             kind="generate", task_id=request.task_id, description=request.description, actions=request.actions,
             examples=request.examples, n=1, seed=sample_seed + 1000 * attempts, temperature=temperature,
-            time_budget_s=time_budget_s, prompt=request.prompt))
+            time_budget_s=time_budget_s, prompt=request.prompt, sample=sample))
         if xml is not None:
             report = _check(xml, palette, task, record)
     record.recovery_attempts = attempts

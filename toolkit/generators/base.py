@@ -13,7 +13,7 @@ would see. Its JSON form (:meth:`GenerationRequest.to_json`) is the stdin of a
                              "required": true, "values": ["dock", "packing"],
                              "default": null, "description": "..."}]}],
      "examples": [{"input": "...", "output": "<root ...>"}],
-     "n": 1, "seed": 0, "temperature": 0.0, "time_budget_s": 60.0, "prompt": "..."}
+     "n": 1, "seed": 0, "sample": 0, "temperature": 0.0, "time_budget_s": 60.0, "prompt": "..."}
 
 A repair request has ``"kind": "repair"`` plus ``"failure"`` (the runtime
 validator's failure record) and ``"tree"`` (the current tree). The benchmark's
@@ -103,6 +103,9 @@ class GenerationRequest:
     temperature: float = 0.0
     time_budget_s: float = 60.0
     prompt: str | None = None
+    #: which sample of the task this request is for (the suite asks once per sample, ``n=1``); candidate
+    #: ``i`` of the answer stands for sample ``sample + i``
+    sample: int = 0
     failure: dict | None = None
     tree: str | None = None
 
@@ -115,7 +118,7 @@ class GenerationRequest:
             "kind": self.kind, "task_id": self.task_id, "description": self.description,
             "actions": [a.to_json() for a in self.actions],
             "examples": [{"input": e["input"], "output": e["output"]} for e in self.examples],
-            "n": self.n, "seed": self.seed, "temperature": self.temperature,
+            "n": self.n, "seed": self.seed, "sample": self.sample, "temperature": self.temperature,
             "time_budget_s": self.time_budget_s,
         }
         if self.prompt is not None:
@@ -137,7 +140,7 @@ class GenerationRequest:
                    actions=[ActionSpec.from_json(a) for a in data.get("actions") or []],
                    examples=[{"input": str(e["input"]), "output": str(e["output"])}
                              for e in data.get("examples") or []],
-                   n=int(data.get("n", 1)), seed=int(data.get("seed", 0)),
+                   n=int(data.get("n", 1)), seed=int(data.get("seed", 0)), sample=int(data.get("sample", 0)),
                    temperature=float(data.get("temperature", 0.0)),
                    time_budget_s=float(data.get("time_budget_s", 60.0)),
                    prompt=data.get("prompt"), failure=data.get("failure"), tree=data.get("tree"))
@@ -256,7 +259,7 @@ def _normal(text: str) -> str:
 
 
 def request_for_task(task, shots: int = 0, examples: Sequence[Mapping[str, str]] = (), n: int = 1, seed: int = 0,
-                     temperature: float = 0.0, time_budget_s: float = 60.0) -> GenerationRequest:
+                     temperature: float = 0.0, time_budget_s: float = 60.0, sample: int = 0) -> GenerationRequest:
     """The request for a benchmark task (a :class:`toolkit.sim.task.Task`).
 
     Actions come from the task's action list, with ports from the task's
@@ -295,6 +298,6 @@ def request_for_task(task, shots: int = 0, examples: Sequence[Mapping[str, str]]
                 break
     request = GenerationRequest(kind="generate", task_id=task.id, description=task.description, actions=actions,
                                 examples=chosen, n=n, seed=seed, temperature=temperature,
-                                time_budget_s=float(time_budget_s))
+                                time_budget_s=float(time_budget_s), sample=sample)
     request.prompt = render_prompt(request)
     return request

@@ -1,8 +1,9 @@
 """``file:DIR``: pre-generated trees, one file per task (and sample).
 
-Candidate *i* of a request for task ``T`` is read from ``DIR/T.i.xml``; for
-the first candidate ``DIR/T.xml`` is used when ``DIR/T.0.xml`` does not exist
-(so a folder of one tree per task works with ``n=1``). A file may hold a bare
+Candidate *i* of a request for task ``T`` and sample *s* (the request's
+``sample``) is read from ``DIR/T.<s+i>.xml``; for sample 0, ``DIR/T.xml`` is
+used when ``DIR/T.0.xml`` does not exist (so a folder of one tree per task
+works with ``--k 1``). A file may hold a bare
 tree or a model's whole answer (prose, Markdown fence): ``xml`` is what the
 extractor finds. A missing or unreadable file is a candidate with ``error``
 set (``R002``), never an exception; the result's ``error`` is set only when
@@ -36,7 +37,7 @@ class FileGenerator(Generator):
         candidates = []
         for i in range(max(1, request.n)):
             t0 = time.perf_counter()
-            paths = self.paths(request.task_id, i)
+            paths = self.paths(request.task_id, request.sample + i)
             path = next((p for p in paths if p.is_file()), None)
             if path is None:
                 names = " or ".join(str(p) for p in paths)
