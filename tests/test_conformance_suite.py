@@ -99,3 +99,35 @@ def test_mutant_command_generator_scores_the_kill_rate(tmp_path):
     killed = sum(len(report.killed) for report in reports)
     total = sum(report.total for report in reports)
     assert f"mutation kill rate: {killed}/{total} " in summary
+
+
+def test_er_turns_on_runtime_repair_and_the_report_shows_it(tmp_path):
+    """A regenerating ``command:`` generator: --er repairs the grasp slip at runtime, --no-er does not."""
+    program = tmp_path / "regenerating.py"
+    program.write_text(textwrap.dedent("""
+        import json, sys
+        request = json.load(sys.stdin)
+        if request["kind"] == "repair":
+            assert request["failure"]["path"].endswith("/Pick") and "slipped" in request["failure"]["reason"]
+            tree = ('<root BTCPP_format="4"><BehaviorTree ID="Repair"><RetryUntilSuccessful num_attempts="3">'
+                    '<Pick object="red_small"/></RetryUntilSuccessful></BehaviorTree></root>')
+        else:
+            tree = ('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><Sequence><Pick object="red_small"/>'
+                    '<Place object="red_small" target="bin_red"/></Sequence></BehaviorTree></root>')
+        print(json.dumps({"candidates": [{"text": tree}]}))
+    """))
+    generator = f"command:{sys.executable} {program}"
+    repaired = suite(tmp_path, "--generator", generator, "--tasks", "manip-hard-01", "--er", "--run-id", "er")
+    assert repaired.returncode == 0, repaired.stdout[-3000:]
+    data = json.loads((tmp_path / "report" / "results.json").read_text())
+    [attempt] = data["attempts"]
+    assert attempt["success"] and attempt["runtime_repairs"] == 1 and attempt["runtime_repairs_accepted"] == 1
+    [repair] = attempt["scenarios"][0]["repairs"]
+    assert repair["accepted"] and "<RetryUntilSuccessful" in repair["tree"]
+    assert data["metrics"]["overall"]["runtime_repairs"] == 1
+    assert "1/1 repairs spliced" in (tmp_path / "report" / "report.md").read_text()
+    assert "runtime repairs" in (tmp_path / "report" / "index.html").read_text()
+    plain = suite(tmp_path, "--generator", generator, "--tasks", "manip-hard-01", "--no-er", "--run-id", "no-er")
+    assert plain.returncode == 1
+    data = json.loads((tmp_path / "report" / "results.json").read_text())
+    assert not data["attempts"][0]["success"] and data["attempts"][0]["runtime_repairs"] == 0

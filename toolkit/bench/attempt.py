@@ -47,6 +47,9 @@ class AttemptRecord:
     prompt_tokens: int | None = None
     completion_tokens: int | None = None
     recovery_attempts: int = 0
+    #: runtime repairs (the runtime validator's subtree regenerations), over all scenarios, and how many held
+    runtime_repairs: int = 0
+    runtime_repairs_accepted: int = 0
     scenarios: list[dict] = field(default_factory=list)
     failures: list[dict] = field(default_factory=list)
     node_status: dict = field(default_factory=dict)
@@ -82,10 +85,20 @@ def call_with_budget(function, budget_s: float):
     return box.get("result"), None
 
 
+def can_repair(generator) -> bool:
+    """Does the generator implement subtree regeneration (``repair``) for the runtime validator?"""
+    from ..generators.base import Generator
+
+    method = getattr(type(generator), "repair", None)
+    return method is not None and method is not Generator.repair
+
+
 def run_attempt(generator, task: Task, sample: int = 0, *, seed: int = 0, shots: int = 0, error_recovery: bool = True,
                 max_recovery: int = 2, time_budget_s: float = 120.0, temperature: float = 0.0,
-                examples=()) -> AttemptRecord:
-    from ..generators.base import GenerationRequest, request_for_task
+                examples=(), max_runtime_repairs: int = 2) -> AttemptRecord:
+    from dataclasses import replace
+
+    from ..generators.base import request_for_task
 
     sample_seed = seed + sample
     record = AttemptRecord(task.id, task.level, task.domain, sample, sample_seed, getattr(generator, "name", "?"))
@@ -99,16 +112,12 @@ def run_attempt(generator, task: Task, sample: int = 0, *, seed: int = 0, shots:
     while error_recovery and attempts < max_recovery and (xml is None or not record.valid) and \
             record.outcome != "generator_error":
         attempts += 1
-        failure = {"diagnostics": record.diagnostics, "error": record.error}
-        repair = GenerationRequest(kind="repair", task_id=request.task_id, description=request.description,
-                                   actions=request.actions, examples=request.examples, n=1,
-                                   seed=sample_seed + 1000 * attempts, temperature=temperature,
-                                   time_budget_s=time_budget_s, prompt=request.prompt, failure=failure, tree=xml,
-                                   sample=sample)
-        xml, report = _generate(generator, repair, record, time_budget_s, fallback=GenerationRequest(
-            kind="generate", task_id=request.task_id, description=request.description, actions=request.actions,
-            examples=request.examples, n=1, seed=sample_seed + 1000 * attempts, temperature=temperature,
-            time_budget_s=time_budget_s, prompt=request.prompt, sample=sample))
+        # the inference-time loop: a fresh generation with the rejected answer and the validator's messages
+        feedback = {"tree": xml if xml is not None else record.tree, "error": record.error,
+                    "errors": [f"{d.get('code')}: {d.get('message')}" for d in record.diagnostics[:8]]}
+        retry = replace(request, seed=sample_seed + 1000 * attempts, feedback=feedback, prompt=None)
+        retry.prompt = retry.rendered_prompt()
+        xml, report = _generate(generator, retry, record, time_budget_s)
         if xml is not None:
             report = _check(xml, palette, task, record)
     record.recovery_attempts = attempts
@@ -121,13 +130,22 @@ def run_attempt(generator, task: Task, sample: int = 0, *, seed: int = 0, shots:
     except Exception as exc:  # a tree the structure checker cannot read is simply not structural
         record.structure_ok = False
         record.error = f"structure check: {exc}"
-    outcome = run_task(xml, task, sample_seed)
+    factory = None
+    if error_recovery and can_repair(generator):
+        from ..verify.runtime import RuntimeValidator
+
+        def factory():
+            return RuntimeValidator(generator, task, max_repairs=max_runtime_repairs, time_budget_s=time_budget_s,
+                                    seed=sample_seed, temperature=temperature)
+    outcome = run_task(xml, task, sample_seed, repairer_factory=factory)
     record.success = outcome.success
     record.outcome = "success" if outcome.success else "failed"
     for name, episode in zip(outcome.scenarios, outcome.episodes):
         record.scenarios.append({"name": name, "success": episode.success, "outcome": episode.outcome,
                                  "goal": episode.goal, "ticks": episode.ticks, "sim_seconds": episode.sim_seconds,
-                                 "error": episode.error})
+                                 "error": episode.error, "repairs": episode.repairs})
+        record.runtime_repairs += len(episode.repairs)
+        record.runtime_repairs_accepted += sum(1 for r in episode.repairs if r["accepted"])
     shown = next((e for e in outcome.episodes if not e.success), outcome.episodes[-1] if outcome.episodes else None)
     if shown is not None:
         record.failures = shown.failures[-10:]

@@ -8,7 +8,10 @@
 * XML syntax validity: share of answers that are well-formed trees;
 * structural correctness: share of answers meeting the task's structural
   requirements (tasks without requirements count when the tree is valid);
-* error recovery attempts: repair or regeneration rounds, in total and per attempt.
+* error recovery attempts: regenerations after a validation error plus runtime
+  repairs (the runtime validator's subtree regenerations), in total and per
+  attempt; both kinds are also counted apart, and runtime repairs that were
+  spliced in (accepted) too.
 """
 
 from __future__ import annotations
@@ -52,8 +55,11 @@ def _summary(records: list[AttemptRecord], k: int) -> dict:
         "action_coherency": share(lambda r: r.coherent),
         "xml_syntax": share(lambda r: r.xml_valid),
         "structural_correctness": share(lambda r: r.valid and r.structure_ok is not False),
-        "recovery_attempts": sum(r.recovery_attempts for r in records),
-        "recovery_per_attempt": sum(r.recovery_attempts for r in records) / n_attempts,
+        "recovery_attempts": sum(r.recovery_attempts + r.runtime_repairs for r in records),
+        "validation_repairs": sum(r.recovery_attempts for r in records),
+        "runtime_repairs": sum(r.runtime_repairs for r in records),
+        "runtime_repairs_accepted": sum(r.runtime_repairs_accepted for r in records),
+        "recovery_per_attempt": sum(r.recovery_attempts + r.runtime_repairs for r in records) / n_attempts,
         "generator_errors": sum(1 for r in records if r.outcome == "generator_error"),
     }
 

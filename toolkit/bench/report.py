@@ -15,7 +15,9 @@ from .metrics import LEVELS
 ROWS = (("success_rate", "Success rate (SR)", "pct"), ("pass@1", "pass@1", "pct"), ("pass@k", "pass@k", "pct"),
         ("mean_generation_s", "Mean generation time (s)", "float"), ("action_coherency", "Action coherency", "pct"),
         ("xml_syntax", "XML syntax validity", "pct"), ("structural_correctness", "Structural correctness", "pct"),
-        ("recovery_attempts", "Error recovery attempts", "int"))
+        ("recovery_attempts", "Error recovery attempts", "int"),
+        ("runtime_repairs", "of which runtime repairs", "int"),
+        ("runtime_repairs_accepted", "runtime repairs spliced in", "int"))
 COLORS = {"SUCCESS": "#b7e4c7", "FAILURE": "#f4a7a7", "RUNNING": "#ffe8a3", "SKIPPED": "#d9d9d9"}
 
 
@@ -68,12 +70,34 @@ def markdown(run: dict, metrics: dict, records: list[AttemptRecord]) -> str:
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     counts = " / ".join(f"{metrics.get(s, {}).get('tasks', 0)} {s}" for s in LEVELS)
     lines += ["", f"Tasks: {counts}; attempts: {metrics['overall'].get('attempts', 0)}.", "",
-              "| task | sample | outcome | scenarios | structure |", "| --- | ---: | --- | --- | --- |"]
+              "| task | sample | outcome | scenarios | structure | ER |", "| --- | ---: | --- | --- | --- | --- |"]
     for r in records:
         scenarios = ", ".join(f"{s['name']}: {'ok' if s['success'] else s['outcome']}" for s in r.scenarios) or "-"
         structure = "-" if r.structure_ok is None else ("ok" if r.structure_ok else "missing")
-        lines.append(f"| {r.task} | {r.sample} | {r.outcome} | {scenarios} | {structure} |")
+        lines.append(f"| {r.task} | {r.sample} | {r.outcome} | {scenarios} | {structure} | {_er_cell(r)} |")
     return "\n".join(lines) + "\n"
+
+
+def _er_cell(record: AttemptRecord) -> str:
+    """Error recovery of one attempt: validation regenerations and runtime repairs (spliced in / asked)."""
+    parts = []
+    if record.recovery_attempts:
+        parts.append(f"{record.recovery_attempts} regenerated")
+    if record.runtime_repairs:
+        parts.append(f"{record.runtime_repairs_accepted}/{record.runtime_repairs} repairs spliced")
+    return ", ".join(parts) or "-"
+
+
+def _repairs_html(record: AttemptRecord) -> str:
+    items = []
+    for scenario in record.scenarios:
+        for repair in scenario.get("repairs") or []:
+            verdict = "spliced in" if repair.get("accepted") else f"refused: {repair.get('error')}"
+            items.append(f"<li>{html.escape(scenario['name'])}, tick {repair.get('tick')}: "
+                         f"{html.escape(repair.get('path') or '')} failed ({html.escape(str(repair.get('reason')))}); "
+                         f"{html.escape(verdict)}<pre>{html.escape(repair.get('before') or '')}</pre>&#8594;"
+                         f"<pre>{html.escape(repair.get('after') or '')}</pre></li>")
+    return f"<h3>runtime repairs</h3><ul>{''.join(items)}</ul>" if items else ""
 
 
 def junit(run: dict, records: list[AttemptRecord]) -> str:
@@ -145,8 +169,8 @@ def html_page(run: dict, metrics: dict, records: list[AttemptRecord]) -> str:
         sections.append(
             f'<section class="{verdict}"><h2>{html.escape(r.task)} <small>sample {r.sample}, {r.level}, '
             f'{html.escape(r.outcome)}</small></h2><p>scenarios: {scenarios or "-"}; generation '
-            f'{r.generation_seconds:.2f} s; recovery attempts {r.recovery_attempts}</p>'
-            f'{_tree_html(r.tree, r.node_status)}'
+            f'{r.generation_seconds:.2f} s; error recovery: {html.escape(_er_cell(r))}</p>'
+            f'{_tree_html(r.tree, r.node_status)}' + _repairs_html(r)
             + (f"<h3>diagnostics</h3><ul>{diagnostics}</ul>" if diagnostics else "")
             + (f"<h3>failure records</h3><ul>{failures}</ul>" if failures else "") + frames + "</section>")
     legend = " ".join(f'<span class="node" style="background:{c}">{s}</span>' for s, c in COLORS.items())

@@ -29,10 +29,13 @@ class TaskOutcome:
                 "episodes": [e.to_json() for e in self.episodes]}
 
 
-def run_task(tree_text: str, task: Task, seed: int = 0, *, stop_on_failure: bool = False, **episode_options) -> TaskOutcome:
+def run_task(tree_text: str, task: Task, seed: int = 0, *, stop_on_failure: bool = False,
+             repairer_factory=None, **episode_options) -> TaskOutcome:
+    """Every scenario of ``task``; ``repairer_factory()`` gives each episode a fresh runtime validator."""
     outcome = TaskOutcome(task.id, True)
     for scenario in task.scenarios():
-        episode = run_episode(tree_text, task, seed, scenario=scenario, **episode_options)
+        repairer = repairer_factory() if repairer_factory is not None else None
+        episode = run_episode(tree_text, task, seed, scenario=scenario, repairer=repairer, **episode_options)
         outcome.episodes.append(episode)
         outcome.scenarios.append(scenario["name"])
         if not episode.success:

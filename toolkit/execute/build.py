@@ -37,6 +37,7 @@ from .nodes.controls import CONTROLS
 from .nodes.decorators import DECORATORS
 from .nodes.nav2 import NAV2, NAV2_MODELS
 from .skills import SkillNode, SkillRegistry, skill_node_class
+from .status import RUNNING
 from .tree import ExecTree
 
 BUILTIN_CLASSES: dict[str, type] = {**CONTROLS, **DECORATORS, **ACTIONS}
@@ -59,6 +60,35 @@ def build_tree_from_text(text: str, palette: Palette | None = None, **options) -
     from ..tree.parse import parse_document
 
     return build_tree(parse_document(text), palette, **options)
+
+
+def graft(tree: ExecTree, old: TreeNode, document: Document, element: Node, palette: Palette | None, *,
+          skills: SkillRegistry | None = None, enums: Mapping[str, int] | None = None) -> TreeNode:
+    """Build ``element`` (a node of ``document``) and put it where ``old`` is in the running ``tree``.
+
+    The new subtree shares ``old``'s blackboard, clock and parent; its nodes get
+    fresh UIDs after the tree's last and label paths under the parent's. ``old``
+    must not be RUNNING (the runtime validator grafts in place of a leaf that
+    has just failed). SubTrees the element uses are looked up in ``document``.
+    Raises :class:`TreeBuildError` when BT.CPP would refuse the subtree.
+    """
+    if old.status is RUNNING:
+        raise TreeBuildError("cannot replace a RUNNING node", old.path, old.line)
+    builder = _Builder(document, palette, skills, None, tree.clock, enums)
+    builder.tree = tree
+    builder.uid = max((node.uid for node in tree.nodes), default=0)
+    parent = old.parent
+    parent_path = old.path.rsplit("/", 1)[0] if "/" in old.path else ""
+    prefix = old.full_path[: len(old.full_path) - len(old.full_path.rsplit("/", 1)[-1])]
+    new = builder._node(element, prefix, old.blackboard, None, set(), 0, parent_path, "")
+    if parent is None:
+        tree.root = new
+    else:
+        new.parent = parent
+        parent.children[parent.children.index(old)] = new
+    if old in tree.nodes:
+        tree.nodes.remove(old)
+    return new
 
 
 class _Builder:
@@ -147,6 +177,7 @@ class _Builder:
         else:
             node = cls(name, type_id, **kwargs)
         self._conditions(node, element, label_path)
+        node.element = element
         self.tree.nodes.append(node)
         if parent is not None:
             node.parent = parent

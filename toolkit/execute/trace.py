@@ -55,6 +55,8 @@ class FailureRecord:
     reached_root: bool = False
     #: why a skill failed, when it says (``node.failure_reason``: "cube slipped", "path blocked"...)
     reason: str | None = None
+    #: the runtime validator replaced the node with a regenerated subtree instead of passing the failure on
+    repaired: bool = False
 
     def to_json(self) -> dict:
         return {"type": "failure", **asdict(self)}
@@ -201,6 +203,10 @@ class Tracer:
 
     def _absorb(self, record: FailureRecord, node: TreeNode, index: int) -> None:
         """Walk up from the failing node: the first ancestor not to return FAILURE absorbed it."""
+        if getattr(node, "repaired", False):
+            record.repaired = record.recovered = True
+            record.absorbed_by, record.absorber = node.path, "runtime repair"
+            return
         parent = node.parent
         position = index
         while parent is not None:

@@ -61,6 +61,9 @@ class ExecTree:
         #: objects with node_entered(node) / node_returned(node, status), around every executeTick
         self.node_hooks: list[NodeHook] = []
         self.tick_observers: list[TickObserver] = []
+        #: called with a node that just returned FAILURE; a Status it returns replaces that FAILURE
+        #: (the runtime validator's splice point, :mod:`toolkit.verify.runtime`); None: no interception
+        self.failure_interceptor: Callable[[TreeNode], Status | None] | None = None
         #: callable returning the robot's (x, y[, z]) position, for DistanceController
         self.robot_position: Callable[[], tuple] | None = None
         #: how many times tick_* was called, and how many root executeTicks that made

@@ -16,7 +16,12 @@ would see. Its JSON form (:meth:`GenerationRequest.to_json`) is the stdin of a
      "n": 1, "seed": 0, "sample": 0, "temperature": 0.0, "time_budget_s": 60.0, "prompt": "..."}
 
 A repair request has ``"kind": "repair"`` plus ``"failure"`` (the runtime
-validator's failure record) and ``"tree"`` (the current tree). The benchmark's
+validator's failure record) and ``"tree"`` (the current tree); the answer is a
+document whose main tree (``Repair``) holds the replacement for the failing
+node. A generate request may carry ``"feedback"`` (``{"tree": the rejected
+answer, "errors": [the validator's messages]}``) when the suite's
+inference-time loop asks again after a rejected answer; the answer is then a
+whole corrected tree. The benchmark's
 reference tree is never part of a request: :func:`request_for_task` never reads
 it except to make sure no worked example repeats it.
 
@@ -106,6 +111,9 @@ class GenerationRequest:
     #: which sample of the task this request is for (the suite asks once per sample, ``n=1``); candidate
     #: ``i`` of the answer stands for sample ``sample + i``
     sample: int = 0
+    #: the inference-time validation loop: ``{"tree": rejected answer, "errors": [validator messages]}``;
+    #: a ``generate`` request with feedback asks for a corrected whole tree
+    feedback: dict | None = None
     failure: dict | None = None
     tree: str | None = None
 
@@ -123,6 +131,8 @@ class GenerationRequest:
         }
         if self.prompt is not None:
             data["prompt"] = self.prompt
+        if self.feedback is not None:
+            data["feedback"] = self.feedback
         if self.kind == "repair" or self.failure is not None or self.tree is not None:
             data["failure"] = self.failure
             data["tree"] = self.tree
@@ -143,7 +153,8 @@ class GenerationRequest:
                    n=int(data.get("n", 1)), seed=int(data.get("seed", 0)), sample=int(data.get("sample", 0)),
                    temperature=float(data.get("temperature", 0.0)),
                    time_budget_s=float(data.get("time_budget_s", 60.0)),
-                   prompt=data.get("prompt"), failure=data.get("failure"), tree=data.get("tree"))
+                   prompt=data.get("prompt"), failure=data.get("failure"), tree=data.get("tree"),
+                   feedback=data.get("feedback"))
 
     @property
     def action_names(self) -> list[str]:

@@ -44,6 +44,9 @@ A repair request uses :data:`REPAIR_INSTRUCTION` and adds ``### Current
 tree:`` and ``### Failure:`` (the failure record as one line of JSON) after
 the input. The answer to a repair is a complete ``<root BTCPP_format="4">``
 document whose main tree holds only the replacement for the failing subtree.
+A generate request with ``feedback`` (the suite's inference-time loop) adds
+``### Rejected answer:`` and ``### Problems:`` (the validator's messages, one
+per line) before ``### Response:``.
 """
 
 from __future__ import annotations
@@ -80,6 +83,9 @@ REPAIR_INSTRUCTION = (
     "Use only the nodes listed under \"Actions\" and BehaviorTree.CPP's built-in controls and decorators, in "
     "compact form, with the names listed under \"Values\" or {key} blackboard entries as parameter values."
 )
+
+FEEDBACK_INSTRUCTION = ("### Problems:\nThe validator rejected that answer for the reasons below. "
+                        "Write the whole tree again with these problems fixed.")
 
 _NOT_WORLD_BOUND = frozenset(SCALARS) | frozenset(SPECIAL)
 
@@ -156,5 +162,10 @@ def render_prompt(request) -> str:
     if repair:
         blocks.append("### Current tree:\n" + (request.tree or "").strip())
         blocks.append("### Failure:\n" + json.dumps(request.failure or {}, ensure_ascii=False, default=str))
+    feedback = getattr(request, "feedback", None)
+    if feedback and not repair:
+        blocks.append("### Rejected answer:\n" + str(feedback.get("tree") or "(no tree found)").strip())
+        problems = list(feedback.get("errors") or []) or [str(feedback.get("error") or "no valid tree")]
+        blocks.append(FEEDBACK_INSTRUCTION + "\n" + "\n".join(f"- {p}" for p in problems))
     blocks.append("### Response:\n")
     return "\n\n".join(blocks)

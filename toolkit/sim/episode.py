@@ -51,6 +51,8 @@ class EpisodeResult:
     node_status: dict = field(default_factory=dict)
     diagnostics: list[dict] = field(default_factory=list)
     error: str | None = None
+    #: the runtime validator's repair attempts (:class:`toolkit.verify.runtime.Repair`), when one ran
+    repairs: list[dict] = field(default_factory=list)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -93,11 +95,16 @@ class FrameSink:
 
 def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path | None = None,
                 trace: str | Path | None = None, progress: Callable[[str], None] | None = None,
-                fps: int = 20, scenario: dict | None = None) -> EpisodeResult:
+                fps: int = 20, scenario: dict | None = None, injector: Callable | None = None,
+                repairer=None) -> EpisodeResult:
     """Run one episode; user mistakes in the task or world raise :class:`BtgenError`.
 
     ``scenario`` (one of :meth:`Task.scenarios`) gives the initial state, faults, goal and
-    limits; by default the task's own (or its first variant's).
+    limits; by default the task's own (or its first variant's). ``injector``, when given,
+    receives the world's :class:`~toolkit.execute.skills.SkillRegistry` and the simulation
+    and returns the registry the tree runs with (failure injection wraps skills this way).
+    ``repairer`` (a :class:`toolkit.verify.runtime.RuntimeValidator`) is attached to the
+    tree and may splice regenerated subtrees in while it runs; its repairs are reported.
     """
     started = time.perf_counter()
     result = EpisodeResult(task=task.id, seed=seed)
@@ -120,12 +127,18 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
         raise BtgenError(error("P006", f"task {task.id}: {exc}", file=task.source,
                                hint="see specs/worlds/README.md for initial states, faults and goal predicates")) from None
     try:
-        tree = build_tree(parse_document(tree_text), palette, skills=sim.skills(), clock=sim.clock)
+        skills = sim.skills()
+        if injector is not None:
+            skills = injector(skills, sim)
+        document = parse_document(tree_text)
+        tree = build_tree(document, palette, skills=skills, clock=sim.clock)
     except ExecutionError as exc:
         result.outcome, result.error = "invalid_tree", str(exc)
         result.wall_seconds = time.perf_counter() - started
         return result
     tree.robot_position = sim.robot_position
+    if repairer is not None:
+        repairer.attach(tree, document, palette, skills)
     tracer = Tracer(tree, jsonl=trace, keep_transitions=False)
     sink = FrameSink(render, fps) if render else None
     frame_every_ms = 1000.0 / fps
@@ -175,6 +188,9 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
     result.final_state = sim.state()
     result.failures = [f.to_json() for f in tracer.failures]
     result.node_status = dict(tracer.last_status)
+    if repairer is not None:
+        repairer.detach()
+        result.repairs = [repair.to_json() for repair in repairer.repairs]
     if summary.error and not result.error:
         result.error = summary.error
     result.wall_seconds = time.perf_counter() - started

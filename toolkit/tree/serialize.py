@@ -52,3 +52,12 @@ def serialize(doc: Document) -> str:
     root = to_element(doc)
     etree.indent(root, space="  ")
     return etree.tostring(root, encoding="unicode") + "\n"
+
+
+def serialize_node(node: Node) -> str:
+    """One node and its subtree as an XML fragment (for logs: a repair's before and after)."""
+    holder = etree.Element("holder")
+    _append(holder, node)
+    element = holder[0]
+    etree.indent(element, space="  ")
+    return etree.tostring(element, encoding="unicode")

@@ -55,6 +55,8 @@ class TreeNode:
         self.full_path = full_path or name
         self.uid = uid
         self.line = line
+        #: the parsed element this node was built from (:class:`toolkit.tree.model.Node`), when built from XML
+        self.element = None
         self.status: Status = IDLE
         self.children: list[TreeNode] = []
         self.parent: TreeNode | None = None
@@ -89,6 +91,11 @@ class TreeNode:
         if hooks:
             for hook in hooks:
                 hook.node_returned(self, new)
+        if new is FAILURE and tree is not None and tree.failure_interceptor is not None:
+            # the runtime validator may splice a regenerated subtree in here and answer with its status
+            replaced = tree.failure_interceptor(self)
+            if replaced is not None:
+                return replaced
         return new
 
     def tick(self) -> Status:  # pragma: no cover - abstract
@@ -316,7 +323,7 @@ class SyncActionNode(TreeNode):
 
     def execute_tick(self) -> Status:
         status = TreeNode.execute_tick(self)
-        if status is RUNNING:
+        if status is RUNNING and self.status is RUNNING:   # (a subtree spliced in for it may run)
             raise TickError("a synchronous action must never return RUNNING", self.path, self.line)
         return status
 

@@ -62,6 +62,7 @@ class NavSkill(Skill):
 
     def fail(self, node, reason: str) -> Status:
         self.sim.note_failure(node, reason)
+        node.failure_reason = reason      # read by the tracer and the runtime validator's failure record
         return FAILURE
 
 
