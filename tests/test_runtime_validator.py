@@ -219,3 +219,21 @@ def test_replacement_of_needs_one_subtree():
     assert subtree.type_id == "RetryUntilSuccessful"
     with pytest.raises(ValueError):
         replacement_of('<root BTCPP_format="4"><BehaviorTree ID="Repair"/></root>')
+
+
+def test_the_retrieval_baseline_repairs_a_slip_by_retrying():
+    from toolkit.generators import get_generator
+
+    manip = task("manip-hard-01")
+    result = run_episode(PICK_PLACE, manip, 0, repairer=RuntimeValidator(get_generator("retrieval"), manip))
+    assert result.success
+    [repair] = result.repairs
+    assert repair["after"].startswith('<RetryUntilSuccessful num_attempts="3">') and '<Pick object="red_small"/>' in repair["after"]
+
+
+def test_the_retrieval_baseline_says_why_it_cannot_repair():
+    from toolkit.generators import GenerationRequest, get_generator
+
+    answer = get_generator("retrieval").repair(GenerationRequest(kind="repair", tree=PICK_PLACE,
+                                                                 failure={"path": "Main/Sequence/Nowhere"}))
+    assert answer.error.startswith("R002") and "Main/Sequence/Nowhere" in answer.error

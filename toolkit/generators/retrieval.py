@@ -2,6 +2,9 @@
 
 What it does, in order:
 
+Its ``repair`` (for the runtime validator) retries the failing node up to
+three times; see :meth:`RetrievalGenerator.repair`.
+
 1. **Corpus.** The shipped ``examples/trees`` (descriptions from each tree's
    comment or :data:`toolkit.generators.corpus.DESCRIPTIONS`), or the file or
    folder given as ``retrieval:PATH`` / ``corpus=PATH`` (Alpaca JSONL/JSON, or
@@ -64,6 +67,7 @@ from ..errors import BtgenError
 from ..porttypes import SCALARS, SPECIAL
 from .base import ActionSpec, Candidate, GenerationRequest, GenerationResult, Generator, failure
 from .corpus import TfIdf, load_corpus, rank, similarity, tokens
+from ..tree.serialize import serialize_node
 
 THRESHOLD = 0.35
 NOT_WORLD_BOUND = frozenset(SCALARS) | frozenset(SPECIAL)
@@ -360,3 +364,38 @@ class RetrievalGenerator(Generator):
                 continue
             candidates.append(Candidate.from_text(text, time.perf_counter() - t0))
         return GenerationResult(candidates, time.perf_counter() - started)
+
+    def repair(self, request: GenerationRequest) -> GenerationResult:
+        """A non-LLM repair baseline for the runtime validator: try the failing node again, up to 3 times.
+
+        The failing node (``request.failure["path"]``) is looked up in the
+        current tree and answered as ``RetryUntilSuccessful(num_attempts=3)``
+        around a copy of it. Most physical failures are worth a second try
+        once the world has been seen (a navigation skill has learned the
+        blocked cells and plans around them; a grasp may hold the next time).
+        """
+        started = time.perf_counter()
+        path = (request.failure or {}).get("path")
+        try:
+            element = _element_at(request.tree or "", path)
+        except BtgenError as exc:
+            element, problem = None, str(exc)
+        else:
+            problem = f"no node at {path!r} in the current tree"
+        if element is None:
+            return GenerationResult([], time.perf_counter() - started, failure("R002", problem))
+        text = ('<root BTCPP_format="4">\n  <BehaviorTree ID="Repair">\n    <RetryUntilSuccessful num_attempts="3">\n'
+                + "\n".join("      " + line for line in serialize_node(element).splitlines())
+                + "\n    </RetryUntilSuccessful>\n  </BehaviorTree>\n</root>\n")
+        return GenerationResult([Candidate.from_text(text, time.perf_counter() - started)],
+                                time.perf_counter() - started)
+
+
+def _element_at(tree_xml: str, path: str | None):
+    """The element of ``tree_xml`` whose label path (``Main/Sequence/MoveTo[name]``) is ``path``, or None."""
+    from ..tree.parse import parse_document
+
+    if not path or not tree_xml:
+        return None
+    document = parse_document(tree_xml)
+    return next((node for node, here in document.walk() if here == path), None)
