@@ -19,6 +19,11 @@ variants:
     limits: {sim_seconds: 46}
   - name: door_shut
     faults: [{kind: door_closed, door: door_a}]
+    goal:                   # a door that opens is to be opened, not avoided
+      all:
+        - visited: [shelf_d, shelf_c, dock]
+        - at_dock: true
+        - door_open: door_a
     limits: {sim_seconds: 47}
   - name: door_jammed
     faults: [{kind: door_jammed, door: door_a}]

@@ -15,10 +15,12 @@ structure:
   - recovers: {action: MoveTo, location: loading}
   - condition_before: {condition: {action: IsStuck}, action: {action: MoveTo, location: door_a_west}}
 variants:
-  - name: planner_glitches
-    faults: [{kind: planner_failure, count: 2}]
+  - name: planner_glitch
+    faults: [{kind: planner_failure, count: 1}]
     goal:
-      at: loading
+      all:
+        - at: loading
+        - not: {visited: [door_a_west]}    # a planner glitch calls for a wait, not the detour
     limits: {sim_seconds: 23}
   - name: north_passage_blocked
     faults: [{kind: corridor_blocked, corridor: north_passage}]

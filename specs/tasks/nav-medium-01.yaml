@@ -12,6 +12,10 @@ variants:
     limits: {sim_seconds: 30}
   - name: door_shut_but_opens
     faults: [{kind: door_closed, door: door_a}]
+    goal:                   # a door that opens is to be opened, not avoided
+      all:
+        - at: packing
+        - door_open: door_a
     limits: {sim_seconds: 32}
   - name: door_jammed
     faults: [{kind: door_jammed, door: door_a}]
