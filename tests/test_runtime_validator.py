@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from toolkit.execute.build import build_tree
 from toolkit.execute.errors import ExecutionError
@@ -237,3 +238,36 @@ def test_the_retrieval_baseline_says_why_it_cannot_repair():
     answer = get_generator("retrieval").repair(GenerationRequest(kind="repair", tree=PICK_PLACE,
                                                                  failure={"path": "Main/Sequence/Nowhere"}))
     assert answer.error.startswith("R002") and "Main/Sequence/Nowhere" in answer.error
+
+
+WAREHOUSE = ["dock", "shelf_a", "shelf_c", "door_a_west", "packing", "loading", "aisle_east"]
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(stops=st.lists(st.sampled_from(WAREHOUSE), min_size=1, max_size=3),
+       guard=st.sampled_from(["none", "fallback", "retry"]))
+def test_every_failure_that_would_reach_the_root_gets_a_logged_validated_repair(stops, guard):
+    """Property: with a regenerating generator, no failure reaches the root while repairs are left."""
+    nav = task("nav-hard-10")
+    steps = []
+    for stop in stops:
+        step = f'<MoveTo location="{stop}"/>'
+        if guard == "fallback":
+            step = f'<Fallback>{step}<Wait wait_duration="0.5"/></Fallback>'
+        elif guard == "retry":
+            step = f'<RetryUntilSuccessful num_attempts="2">{step}</RetryUntilSuccessful>'
+        steps.append(step)
+    tree = f'<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence>{"".join(steps)}</Sequence></BehaviorTree></root>'
+    generator = ScriptedRepairs('<root BTCPP_format="4"><BehaviorTree ID="Repair"><Wait wait_duration="0.5"/>'
+                                '</BehaviorTree></root>')
+    result = run_episode(tree, nav, 0, scenario=scenario(nav, "glitch_and_blocked"),
+                         repairer=RuntimeValidator(generator, nav, max_repairs=8))
+    assert result.outcome in ("finished", "tree_failed", "time_limit", "tick_limit"), result.error
+    assert len(generator.requests) == len(result.repairs)
+    assert all(r["accepted"] and not r["diagnostics"] for r in result.repairs)
+    repaired = [f["path"] for f in result.failures if f["repaired"]]
+    assert repaired == [r["path"] for r in result.repairs]
+    if any(f["reached_root"] for f in result.failures):
+        assert len(result.repairs) == 8
+    if guard == "fallback":
+        assert result.repairs == []      # every MoveTo failure is absorbed by its own Fallback
