@@ -79,6 +79,16 @@ CODES: dict[str, tuple[str, str]] = {
     "R001": ("unknown generator", "use reference, file:DIR, command:CMD, openai:MODEL, retrieval or an installed btgen.generators entry point"),
     "R002": ("generator failed", "the generator's program, server or files gave no usable answer; see the message"),
     "R003": ("generator timed out", "the generator ran past its time budget; raise --time-budget or use a faster generator"),
+    # --- failure injection (btgen fuzz) ---------------------------------------------
+    "F001": ("tree cannot run on the task", "validate the tree against the task's palette and actions first (btgen validate, btgen run)"),
+    "F002": ("runtime validator unavailable", "--er needs toolkit/verify/runtime.py and a generator given with --generator"),
+    "F003": ("invalid fuzz option", "see `btgen fuzz --help`"),
+    # --- synthetic dataset and text metrics (btgen synth, btgen eval-text) ------------
+    "D001": ("corpus not found or unreadable", "pass --corpus DIR: the folder holding btgenbot-v1/ and tse-btcpp/"),
+    "D002": ("benchmark leaks into the dataset", "a sample repeats a benchmark task's description or reference tree; it must not be trained on"),
+    "D003": ("dataset check failed", "a sample is invalid or undescribed, or the count cannot be reached; see the message"),
+    "D004": ("predictions or references unreadable", "give JSONL files whose records have an \"output\" field (or a JSON list of strings)"),
+    "D005": ("predictions and references do not match", "give one prediction per reference, in the same order (or with matching \"id\" fields)"),
 }
 
 

@@ -17,7 +17,8 @@ import sys
 
 from ..errors import BtgenError
 
-COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run", "task", "compare", "generate")
+COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run", "task", "compare", "generate", "fuzz",
+            "synth", "eval_text")
 
 
 def build_parser() -> argparse.ArgumentParser:
