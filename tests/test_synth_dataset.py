@@ -100,7 +100,7 @@ def test_the_retrieval_corpus_reader_loads_it():
 def test_hugging_face_datasets_loads_it(tmp_path, monkeypatch):
     monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
     monkeypatch.setenv("HF_HOME", str(tmp_path / "hf"))
-    datasets = pytest.importorskip("datasets")
+    import datasets   # pinned in the test extras: a missing package is a failure, not a skip
     loaded = datasets.load_dataset("json", data_files={"train": str(DATA / "train.jsonl"),
                                                        "test": str(DATA / "test.jsonl")},
                                    cache_dir=str(tmp_path / "cache"))
@@ -108,8 +108,9 @@ def test_hugging_face_datasets_loads_it(tmp_path, monkeypatch):
     assert loaded["test"].column_names == list(FIELDS)
 
 
-@pytest.mark.skipif(os.environ.get("BTGEN_SYNTH_REBUILD") != "1", reason="set BTGEN_SYNTH_REBUILD=1 (about a minute)")
+@pytest.mark.skipif(os.environ.get("BTGEN_SYNTH_REBUILD") == "0", reason="BTGEN_SYNTH_REBUILD=0 skips the rebuild")
 def test_rebuild_gives_the_same_bytes(tmp_path):
+    """The committed dataset is exactly what the card's command rebuilds (about 20 s)."""
     card = (DATA / "README.md").read_text(encoding="utf-8")
     command = re.search(r"```sh\n(btgen synth .*)\n```", card).group(1).split()
     out = tmp_path / "datasets" / "btgen-synth"
