@@ -66,14 +66,16 @@ def main() -> int:
     parser.add_argument("--er", action="store_true", help="also with the runtime validator")
     parser.add_argument("--generator", default="retrieval", help="generator SPEC for --er (default: retrieval)")
     parser.add_argument("--json", metavar="OUT.json", help="also write the rows as JSON")
+    parser.add_argument("--stall", type=float, metavar="SECONDS",
+                        help="with --er: the runtime validator's stall watchdog (default off)")
     args = parser.parse_args()
     tasks = args.tasks or sorted(p.stem for p in tasks_dir().glob("*-hard-*.yaml"))
     factory = None
     if args.er:
-        factory = make_repairer_factory(args.generator)
+        factory = make_repairer_factory(args.generator, stall_s=args.stall)
     print(f"# bench_fuzz: {platform.processor() or platform.machine()}, python {platform.python_version()}, "
           f"max_plans={args.max_plans}, invocations={args.invocations}, seed={args.seed}, "
-          f"limit_scale={args.limit_scale:g}, er={args.generator if args.er else 'off'}")
+          f"limit_scale={args.limit_scale:g}, er={args.generator if args.er else 'off'}, stall={args.stall}")
     head = f"{'task':<15} {'plans':>5} {'survived':>8} {'fraction':>8}"
     if args.er:
         head += f" {'er surv':>7} {'er frac':>7} {'repairs':>7}"

@@ -271,3 +271,31 @@ def test_every_failure_that_would_reach_the_root_gets_a_logged_validated_repair(
         assert len(result.repairs) == 8
     if guard == "fallback":
         assert result.repairs == []      # every MoveTo failure is absorbed by its own Fallback
+
+
+ROUND = ('<MoveTo location="room_101"/><MoveTo location="meeting"/><MoveTo location="kitchen"/>')
+
+
+def test_the_stall_watchdog_turns_a_hang_into_a_repaired_failure():
+    tour = task("nav-easy-01")
+    hanging = f'<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence><Wait wait_duration="1000"/>{ROUND}</Sequence></BehaviorTree></root>'
+    skip = '<root BTCPP_format="4"><BehaviorTree ID="Repair"><AlwaysSuccess/></BehaviorTree></root>'
+    assert run_episode(hanging, tour, 0).outcome == "time_limit"
+    generator = ScriptedRepairs(skip)
+    result = run_episode(hanging, tour, 0, repairer=RuntimeValidator(generator, tour, stall_s=40))
+    assert result.success and result.stalls == 1
+    [repair] = result.repairs
+    assert repair["path"] == "Main/Sequence/Wait" and repair["reason"].startswith("stalled: RUNNING for 40.")
+    # without stall_s the watchdog is off: the hang stays a hang
+    assert run_episode(hanging, tour, 0, repairer=RuntimeValidator(generator, tour)).outcome == "time_limit"
+
+
+def test_a_stall_that_the_tree_recovers_from_asks_for_no_repair():
+    tour = task("nav-easy-01")
+    guarded = (f'<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence><Fallback><Wait wait_duration="1000"/>'
+               f'<AlwaysSuccess/></Fallback>{ROUND}</Sequence></BehaviorTree></root>')
+    generator = ScriptedRepairs()
+    result = run_episode(guarded, tour, 0, repairer=RuntimeValidator(generator, tour, stall_s=40))
+    assert result.success and result.stalls == 1 and result.repairs == [] and generator.requests == []
+    [stall] = [f for f in result.failures if f["path"] == "Main/Sequence/Fallback/Wait"]
+    assert stall["reason"].startswith("stalled") and stall["recovered"]

@@ -51,6 +51,9 @@ def register(subparsers) -> None:
     parser.add_argument("--generator-option", action="append", default=[], metavar="KEY=VALUE",
                         help="passed to the generator (repeatable)")
     parser.add_argument("--max-repairs", type=int, default=2, help="repairs per episode with --er (default 2)")
+    parser.add_argument("--stall", type=float, metavar="SECONDS",
+                        help="with --er: abandon a leaf RUNNING longer than this (simulated s) as a failure, so hangs "
+                             "are repaired too; set it above the longest legitimate action (default: off)")
     parser.add_argument("--format", choices=("text", "json"), default="text")
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     parser.set_defaults(func=run)
@@ -71,6 +74,8 @@ def run(args) -> int:
 
     if args.max_examples < 0 or args.max_plans < 1 or args.invocations < 1 or args.max_repairs < 1:
         raise _usage("--max-examples must be >= 0; --max-plans, --invocations and --max-repairs >= 1")
+    if args.stall is not None and not args.stall > 0:
+        raise _usage("--stall must be a positive number of seconds")
     if not args.limit_scale > 0:
         raise _usage("--limit-scale must be a positive number")
     if args.er and not args.generator:
@@ -95,7 +100,8 @@ def run(args) -> int:
         text = Path(args.tree).read_text(encoding="utf-8")
     except OSError as exc:
         raise BtgenError(error("X006", f"cannot read {args.tree}: {exc.strerror or exc}", file=args.tree)) from None
-    factory = make_repairer_factory(args.generator, max_repairs=args.max_repairs, options=options) if args.er else None
+    factory = make_repairer_factory(args.generator, max_repairs=args.max_repairs, options=options,
+                                    stall_s=args.stall) if args.er else None
     progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     fuzzer = Fuzzer(text, task, seed=args.seed, invocations=args.invocations, scenarios=scenarios,
                     repairer_factory=factory, progress=progress, limit_scale=args.limit_scale)

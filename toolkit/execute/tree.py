@@ -64,6 +64,9 @@ class ExecTree:
         #: called with a node that just returned FAILURE; a Status it returns replaces that FAILURE
         #: (the runtime validator's splice point, :mod:`toolkit.verify.runtime`); None: no interception
         self.failure_interceptor: Callable[[TreeNode], Status | None] | None = None
+        #: asked before a RUNNING leaf is ticked again; a Status it returns is the leaf's answer instead
+        #: (the runtime validator's stall watchdog halts the leaf and answers FAILURE); None: tick as usual
+        self.watchdog: Callable[[TreeNode], Status | None] | None = None
         #: callable returning the robot's (x, y[, z]) position, for DistanceController
         self.robot_position: Callable[[], tuple] | None = None
         #: how many times tick_* was called, and how many root executeTicks that made

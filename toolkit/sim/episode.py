@@ -53,6 +53,8 @@ class EpisodeResult:
     error: str | None = None
     #: the runtime validator's repair attempts (:class:`toolkit.verify.runtime.Repair`), when one ran
     repairs: list[dict] = field(default_factory=list)
+    #: leaves the runtime validator's stall watchdog abandoned (``stall_s``)
+    stalls: int = 0
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -191,6 +193,7 @@ def run_episode(tree_text: str, task: Task, seed: int = 0, *, render: str | Path
     if repairer is not None:
         repairer.detach()
         result.repairs = [repair.to_json() for repair in repairer.repairs]
+        result.stalls = repairer.stalls
     if summary.error and not result.error:
         result.error = summary.error
     result.wall_seconds = time.perf_counter() - started

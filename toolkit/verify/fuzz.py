@@ -710,7 +710,8 @@ class Fuzzer:
         return self.evaluate(plan, er=er)
 
 
-def make_repairer_factory(generator_spec: str, *, max_repairs: int = 2, options: dict | None = None) -> Callable:
+def make_repairer_factory(generator_spec: str, *, max_repairs: int = 2, options: dict | None = None,
+                          stall_s: float | None = None) -> Callable:
     """``(task, seed) -> RuntimeValidator`` over the generator ``generator_spec``, imported lazily."""
     from ..errors import BtgenError, error
     from ..generators import get_generator
@@ -722,6 +723,6 @@ def make_repairer_factory(generator_spec: str, *, max_repairs: int = 2, options:
     generator = get_generator(generator_spec, **(options or {}))
 
     def factory(task, seed):
-        return RuntimeValidator(generator, task, max_repairs=max_repairs, seed=seed)
+        return RuntimeValidator(generator, task, max_repairs=max_repairs, seed=seed, stall_s=stall_s)
 
     return factory

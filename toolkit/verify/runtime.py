@@ -35,7 +35,15 @@ moment it returns, before any parent has acted on it:
    status is what the parent sees instead of the FAILURE. The world is not
    reset and nothing before the leaf runs again. The tree's XML is updated
    the same way, so a second repair sees the first.
-5. **Bounded and logged.** At most ``max_repairs`` repairs per episode (default
+5. **Stalls (optional).** A leaf that stays RUNNING never fails, so nothing
+   above would see it. With ``stall_s`` set, a watchdog halts a leaf that has
+   been RUNNING for longer than ``stall_s`` simulated seconds and makes it
+   return FAILURE (reason ``stalled: RUNNING for ...``); from there the
+   failure is treated like any other: absorbed by the tree's own recovery, or
+   repaired. Off by default, since it changes what the tree does (it acts as
+   an implicit Timeout around every leaf): set it above the longest
+   legitimate action (a long drive), as a robot's watchdog would be.
+6. **Bounded and logged.** At most ``max_repairs`` repairs per episode (default
    2); every attempt, accepted or not, is a :class:`Repair` with the reason,
    the XML before and after, the validator's diagnostics and the time the
    generator took. A refused repair lets the FAILURE propagate as it would
@@ -50,7 +58,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..execute.nodes.base import TreeNode
-from ..execute.status import FAILURE, Status
+from ..execute.status import FAILURE, RUNNING, Status
 from ..execute.trace import resolved_ports
 from ..tree.model import Document, Node
 from ..tree.parse import parse_document
@@ -177,10 +185,16 @@ class RuntimeValidator:
     """Attach to a running tree; repair failures that would reach the root (see the module docstring)."""
 
     def __init__(self, generator, task, *, max_repairs: int = DEFAULT_MAX_REPAIRS, time_budget_s: float = 120.0,
-                 seed: int = 0, temperature: float = 0.0):
+                 seed: int = 0, temperature: float = 0.0, stall_s: float | None = None):
+        if stall_s is not None and not stall_s > 0:
+            raise ValueError("stall_s must be a positive number of seconds")
         self.generator = generator
         self.task = task
         self.max_repairs = max_repairs
+        self.stall_s = stall_s
+        #: leaf -> simulated time (ms) it started RUNNING, for the stall watchdog
+        self._running_since: dict[int, float] = {}
+        self.stalls = 0
         self.time_budget_s = time_budget_s
         self.seed = seed
         self.temperature = temperature
@@ -201,10 +215,39 @@ class RuntimeValidator:
         self.request = request_for_task(self.task, seed=self.seed, temperature=self.temperature,
                                         time_budget_s=self.time_budget_s)
         tree.failure_interceptor = self.intercept
+        if self.stall_s is not None:
+            tree.watchdog = self.watch
+            tree.transition_observers.append(self._on_transition)
 
     def detach(self) -> None:
-        if self.tree is not None and self.tree.failure_interceptor == self.intercept:
+        if self.tree is None:
+            return
+        if self.tree.failure_interceptor == self.intercept:
             self.tree.failure_interceptor = None
+        if self.tree.watchdog == self.watch:
+            self.tree.watchdog = None
+        if self._on_transition in self.tree.transition_observers:
+            self.tree.transition_observers.remove(self._on_transition)
+
+    # --- the stall watchdog ----------------------------------------------------------
+    def _on_transition(self, node: TreeNode, prev: Status, new: Status) -> None:
+        if node.children:
+            return
+        if new is RUNNING:
+            self._running_since.setdefault(id(node), self.tree.clock.now_ms())
+        else:
+            self._running_since.pop(id(node), None)
+
+    def watch(self, node: TreeNode) -> Status | None:
+        since = self._running_since.get(id(node))
+        now = self.tree.clock.now_ms()
+        if since is None or now - since <= self.stall_s * 1000.0:
+            return None
+        node.halt_node()
+        node.failure_reason = (f"stalled: RUNNING for {(now - since) / 1000.0:.1f} s "
+                               f"(the watchdog allows {self.stall_s:g} s)")
+        self.stalls += 1
+        return FAILURE
 
     # --- the splice point --------------------------------------------------------------
     def intercept(self, node: TreeNode) -> Status | None:

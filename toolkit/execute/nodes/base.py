@@ -77,6 +77,9 @@ class TreeNode:
         new = None
         if self.pre_scripts is not None:
             new = self._check_pre_conditions()
+        if new is None and self.status is RUNNING and tree is not None and tree.watchdog is not None \
+                and not self.children:
+            new = tree.watchdog(self)    # a stalled leaf abandoned by the runtime validator: FAILURE
         if new is None:
             try:
                 new = self.tick()
