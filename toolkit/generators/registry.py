@@ -8,6 +8,7 @@ Built-in specs:
 ``command:CMD``        a program speaking the JSON contract on stdin/stdout
 ``openai:MODEL``       an OpenAI-compatible chat-completions endpoint
 ``retrieval[:CORPUS]`` nearest-example TF-IDF retrieval with rebinding (non-LLM baseline)
+``btgenbot2``          the embedded small model with grammar-constrained decoding
 =====================  ===========================================================
 
 Third-party generators are entry points in the group ``btgen.generators``
@@ -39,6 +40,7 @@ BUILTIN = {
     "command": ("toolkit.generators.command:CommandGenerator", "CMD"),
     "openai": ("toolkit.generators.openai_compat:OpenAIGenerator", "MODEL"),
     "retrieval": ("toolkit.generators.retrieval:RetrievalGenerator", None),
+    "btgenbot2": ("toolkit.generators.btgenbot2:BtgenBot2Generator", None),
 }
 REQUIRED_ARGUMENT = {"file", "command", "openai"}
 

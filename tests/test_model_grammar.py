@@ -1,0 +1,202 @@
+"""The decoding grammar: every string it accepts is a tree the validator accepts for the offered actions.
+
+Strings are drawn by random walks through xgrammar's token masks (the real tokenizer of the
+embedded model, no model weights needed): each step takes a random allowed token; past a budget
+the walk stops opening elements and the closer finishes the document, as the decoder does.
+"""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+import torch
+import xgrammar as xgr
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tests.conftest import small_palette
+from toolkit.generators import ActionSpec, PortSpec, request_for_task
+from toolkit.generators.base import action_specs
+from toolkit.model.cache import ensure_embedded
+from toolkit.model.grammar import (FILLER, between_elements, child_rules_for, closing_suffix, compile_ebnf,
+                                   open_elements)
+from toolkit.model.load import load_tokenizer
+from toolkit.palette import find_palette
+from toolkit.sim.task import load_task
+from toolkit.sim.world import load_world
+from toolkit.verify.validator import ValidationOptions, validate_text
+
+TASKS = ("nav-medium-03", "nav-hard-01", "manip-medium-01", "manip-hard-01")
+
+TYPED = small_palette("""
+palette: typed
+nodes:
+  Wait:
+    kind: action
+    ports:
+      seconds: {type: double, required: true}
+      strict: {type: bool, default: false}
+  Count:
+    kind: action
+    ports:
+      times: {type: int, required: true}
+      budget: {type: unsigned}
+      result: {direction: output, type: int}
+  Say:
+    kind: action
+    ports:
+      text: {type: string, required: true}
+      mode: {type: {enum: [loud, quiet]}, default: quiet}
+  IsReady:
+    kind: condition
+    ports:
+      status: {type: NodeStatus}
+""")
+
+
+@pytest.fixture(scope="module")
+def tokenizer():
+    return load_tokenizer(str(ensure_embedded()), True)
+
+
+@pytest.fixture(scope="module")
+def opens(tokenizer) -> list[bool]:
+    """Per token id: does its text contain '<' (would it open an element)."""
+    return ["<" in tokenizer.decode([i]) for i in range(49152)]
+
+
+@pytest.fixture(scope="module")
+def compiler(tokenizer):
+    info = xgr.TokenizerInfo.from_huggingface(tokenizer, vocab_size=49152, stop_token_ids=[tokenizer.eos_token_id])
+    return xgr.GrammarCompiler(info)
+
+
+def task_case(task_id):
+    task = load_task(task_id)
+    request = request_for_task(task)
+    palette = find_palette(task.palette).bind(load_world(task.world).bindings())
+    return request.actions, palette
+
+
+def allowed(bitmask: torch.Tensor, vocab: int) -> torch.Tensor:
+    bits = (bitmask[0].unsqueeze(1) >> torch.arange(32, dtype=torch.int32)) & 1
+    return torch.nonzero(bits.flatten()[:vocab]).flatten()
+
+
+def random_walk(compiled, tokenizer, opens, actions, seed: int, budget: int = 120, vocab: int = 49152,
+                tree_id: str = "MainTree", rules: dict | None = None) -> str:
+    rng = random.Random(seed)
+    matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
+    bitmask = xgr.allocate_token_bitmask(1, vocab)
+    tokens: list[int] = []
+    for _ in range(budget + 200):
+        if matcher.is_completed():
+            break
+        text = tokenizer.decode(tokens) if len(tokens) >= budget else ""
+        if len(tokens) >= budget and between_elements(text):
+            suffix = closing_suffix(text, actions, tree_id, rules)
+            assert matcher.accept_string(suffix), (text, suffix)
+            assert matcher.is_completed()
+            return text + suffix
+        matcher.fill_next_token_bitmask(bitmask)
+        choices = allowed(bitmask, vocab).tolist()
+        if len(tokens) >= budget:  # closing: prefer tokens that open nothing
+            quiet = [t for t in choices if not opens[t]]
+            choices = quiet or choices
+        choices = [t for t in choices if t != tokenizer.eos_token_id] or choices
+        token = rng.choice(choices)
+        assert matcher.accept_token(token)
+        tokens.append(token)
+    assert matcher.is_completed()
+    return tokenizer.decode(tokens)
+
+
+@pytest.mark.parametrize("task_id", TASKS)
+def test_random_walks_validate_for_benchmark_tasks(task_id, tokenizer, opens, compiler):
+    actions, palette = task_case(task_id)
+    rules = child_rules_for(actions, palette)
+    compiled = compiler.compile_grammar(compile_ebnf(actions, child_rules=rules))
+    options = ValidationOptions(actions=frozenset(a.name for a in actions))
+    for seed in range(3):
+        text = random_walk(compiled, tokenizer, opens, actions, seed, budget=40 + 40 * seed, rules=rules)
+        report = validate_text(text, palette, options=options)
+        assert report.valid, (text, [d.format() for d in report.errors])
+        assert text.startswith('<root BTCPP_format="4">') and text.endswith("</root>")
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 2**31 - 1), budget=st.integers(8, 160))
+def test_random_walks_validate_for_typed_ports(seed, budget, tokenizer, opens, compiler):
+    actions = action_specs(TYPED, ["Wait", "Count", "Say", "IsReady"])
+    compiled = compiler.compile_grammar(compile_ebnf(actions))
+    text = random_walk(compiled, tokenizer, opens, actions, seed, budget=budget)
+    report = validate_text(text, TYPED, options=ValidationOptions(actions=frozenset(a.name for a in actions)))
+    assert report.valid, (text, [d.format() for d in report.errors])
+
+
+def test_repair_form_validates(tokenizer, opens, compiler):
+    actions, palette = task_case("nav-medium-03")
+    compiled = compiler.compile_grammar(compile_ebnf(actions, repair=True))
+    for seed in range(3):
+        text = random_walk(compiled, tokenizer, opens, actions, seed, budget=4 + 30 * seed, tree_id="Repair")
+        assert '<BehaviorTree ID="Repair">' in text
+        report = validate_text(text, palette, options=ValidationOptions(actions=frozenset(a.name for a in actions)))
+        assert report.valid, (text, [d.format() for d in report.errors])
+
+
+def test_grammar_refuses_what_the_validator_refuses(compiler):
+    actions = [ActionSpec("MoveTo", "action", [PortSpec("location", "input", "location", True, ["dock", "packing"])]),
+               ActionSpec("Detect", "action", [PortSpec("object", "output", "object")])]
+    compiled = compiler.compile_grammar(compile_ebnf(actions))
+
+    def accepts(body: str) -> bool:
+        matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
+        text = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree">{body}</BehaviorTree></root>'
+        return matcher.accept_string(text) and matcher.is_completed()
+
+    assert accepts('<MoveTo location="dock"/>')
+    assert accepts('<Sequence>\n  <MoveTo location="{goal}"/>\n  <Detect object="{thing}"/>\n</Sequence>')
+    assert accepts('<RetryUntilSuccessful num_attempts="3"><MoveTo location="packing"/></RetryUntilSuccessful>')
+    assert not accepts('<MoveTo location="kitchen"/>')            # not one of the world's locations
+    assert not accepts("<MoveTo/>")                                # required port missing
+    assert not accepts('<OpenDoor door="door_a"/>')                # not offered
+    assert not accepts('<Detect object="cube"/>')                  # output bound to a literal
+    assert not accepts('<Sequence></Sequence>')                    # a control needs a child
+    assert not accepts('<Inverter><MoveTo location="dock"/><MoveTo location="dock"/></Inverter>')
+    assert not accepts('<RetryUntilSuccessful num_attempts="2.5x"><MoveTo location="dock"/></RetryUntilSuccessful>')
+    deep = '<MoveTo location="dock"/>'
+    for _ in range(6):
+        deep = f"<Sequence>{deep}</Sequence>"
+    assert not accepts(deep)                                        # deeper than the limit
+
+
+def test_custom_controls_follow_their_palette_child_rules(compiler):
+    actions, palette = task_case("nav-hard-01")
+    assert "RecoveryNode" in [a.name for a in actions]
+    rules = child_rules_for(actions, palette)
+    assert rules["RecoveryNode"] == (2, 2) and child_rules_for(actions) == rules  # shipped palettes agree
+    compiled = compiler.compile_grammar(compile_ebnf(actions, child_rules=rules))
+
+    def accepts(body: str) -> bool:
+        matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
+        text = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree">{body}</BehaviorTree></root>'
+        return matcher.accept_string(text) and matcher.is_completed()
+
+    leaf = "<ClearEntireCostmap/>"
+    assert accepts(f"<RecoveryNode>{leaf}{leaf}</RecoveryNode>")
+    assert not accepts(f"<RecoveryNode>{leaf}</RecoveryNode>")
+    assert not accepts(f"<RecoveryNode>{leaf}{leaf}{leaf}</RecoveryNode>")
+    cut = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree"><RecoveryNode>{leaf}'
+    assert closing_suffix(cut, actions, child_rules=rules) == f"<{FILLER}/></RecoveryNode></BehaviorTree></root>"
+
+
+def test_closing_suffix_closes_a_cut_document():
+    text = '<root BTCPP_format="4">\n<BehaviorTree ID="MainTree">\n<Sequence>\n<Fallback name="f">\n'
+    assert between_elements(text)
+    assert [name for name, _ in open_elements(text)] == ["root", "BehaviorTree", "Sequence", "Fallback"]
+    suffix = closing_suffix(text, [])
+    assert suffix == f"<{FILLER}/></Fallback></Sequence></BehaviorTree></root>"
+    palette = small_palette("palette: empty\nnodes: {}\n")
+    assert validate_text(text + suffix, palette).valid
+    assert not between_elements('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><MoveTo location="do')

@@ -1,0 +1,113 @@
+"""``btgen train``: data encoding, and a two-step LoRA smoke run on a tiny dataset made here, then a resume.
+
+The run trains the embedded model for real (two optimizer steps of batch 1 x 2 on short
+examples), evaluates on a one-record test split, writes the fp16 adapter and its card, and a
+second command with one more step resumes from the checkpoint instead of starting over.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from safetensors import safe_open
+
+from toolkit.cli import main
+from toolkit.errors import BtgenError
+from toolkit.model.cache import ensure_embedded
+from toolkit.model.load import load_model, load_tokenizer
+from toolkit.train.data import IGNORE, encode, fit_length, prepare, prompt_text, read_jsonl
+from toolkit.train.loop import MAX_ADAPTER_BYTES, latest_checkpoint
+
+INSTRUCTION = "Write the behavior tree as BehaviorTree.CPP v4 XML."
+PLACES = ["dock", "packing", "shelf_a", "charger"]
+
+
+def tree(*places: str) -> str:
+    moves = "".join(f'\n      <MoveTo location="{p}"/>' for p in places)
+    return f'<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    <Sequence>{moves}\n    </Sequence>\n' \
+           f'  </BehaviorTree>\n</root>'
+
+
+def record(*places: str) -> dict:
+    text = "Drive to " + ", then ".join(places) + ".\n\nActions: [MoveTo (parameters: location)]"
+    return {"instruction": INSTRUCTION, "input": text, "output": tree(*places), "palette": "mobile_base",
+            "world": "warehouse"}
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tiny")
+    train = [record(a, b) for a in PLACES for b in PLACES if a != b][:6]
+    (folder / "train.jsonl").write_text("".join(json.dumps(r) + "\n" for r in train))
+    (folder / "test.jsonl").write_text(json.dumps(record("charger", "dock")) + "\n")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def tokenizer():
+    return load_tokenizer(str(ensure_embedded()), True)
+
+
+def test_loss_is_on_the_answer_only(tokenizer):
+    example = encode(record("dock", "packing"), tokenizer)
+    answer = [t for t, label in zip(example.input_ids, example.labels) if label != IGNORE]
+    text = tokenizer.decode(answer)
+    assert text.startswith('<root BTCPP_format="4">') and text.rstrip().endswith("</root><|im_end|>")
+    prompt = tokenizer.decode([t for t, label in zip(example.input_ids, example.labels) if label == IGNORE])
+    assert "### Input:\nDrive to dock, then packing." in prompt and "<root" not in prompt
+    assert prompt_text(record("dock")).endswith("### Response:\n")
+
+
+def test_max_length_is_fitted_and_long_examples_are_left_out(tokenizer):
+    records = [record("dock"), record(*PLACES, *PLACES)]
+    kept, length, dropped = prepare(records, tokenizer)
+    assert dropped == 0 and length == fit_length([len(e) for e in kept]) and length % 8 == 0
+    kept, length, dropped = prepare(records, tokenizer, max_length=len(kept[0]) + 1)
+    assert dropped == 1 and len(kept) == 1
+
+
+def test_bad_dataset_lines_are_diagnostics(tmp_path):
+    path = tmp_path / "bad.jsonl"
+    path.write_text(json.dumps(record("dock")) + "\n{not json\n")
+    with pytest.raises(BtgenError) as caught:
+        read_jsonl(path)
+    assert caught.value.diagnostics[0].code == "L004" and caught.value.diagnostics[0].line == 2
+    path.write_text(json.dumps({"instruction": "x", "input": "y"}) + "\n")
+    with pytest.raises(BtgenError):
+        read_jsonl(path)
+
+
+def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["train", str(dataset / "train.jsonl"), "--out", str(out), "--batch-size", "1", "--effective-batch", "2",
+            "--eval-samples", "1", "--eval-max-new-tokens", "12", "--epochs", "1"]
+    assert main(args + ["--max-steps", "2"]) == 0
+    err = capsys.readouterr().err
+    assert "step 2/2" in err and "ETA" in err and "4.88M trainable parameters" in err
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    assert [entry["step"] for entry in log if "step" in entry] == [1, 2]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["step"] == 2 and summary["seconds_per_step"] > 0 and summary["evaluations"]
+    assert summary["config"]["r"] == 16 and summary["config"]["alpha"] == 32 and summary["config"]["lr"] == 1e-4
+    adapter = out / "adapter"
+    weights = adapter / "adapter_model.safetensors"
+    assert weights.stat().st_size < MAX_ADAPTER_BYTES
+    with safe_open(str(weights), "pt") as handle:
+        assert {str(handle.get_tensor(k).dtype) for k in handle.keys()} == {"torch.float16"}
+    card = (adapter / "README.md").read_text()
+    assert "r=16, alpha=32" in card and "s per step" in card
+    assert latest_checkpoint(out).name == "step-2"
+
+    assert main(args + ["--max-steps", "3"]) == 0  # the same command, one step more: resumes
+    err = capsys.readouterr().err
+    assert "resuming" in err and "step 3/3" in err and "step 1/3" not in err
+    assert latest_checkpoint(out).name == "step-3"
+    with pytest.raises(BtgenError) as caught:
+        from toolkit.train.loop import TrainConfig, train
+
+        train(TrainConfig(data=str(dataset / "train.jsonl"), out=str(out), resume=False))
+    assert caught.value.diagnostics[0].code == "L005"
+
+    loaded = load_model(adapter=str(adapter))  # the trained adapter loads and merges
+    assert loaded.adapter == str(adapter) and "adapter" in loaded.describe()

@@ -1,0 +1,158 @@
+"""``btgenbot2``: the embedded small model, with grammar-constrained decoding.
+
+The prompt is :func:`~toolkit.generators.prompt.render_prompt`'s text (the request's ``prompt``),
+sent as the one user message of the model's chat template. With ``constrained`` (the default)
+the answer is decoded under the grammar compiled from the request's action list
+(:mod:`toolkit.model.grammar`), so every candidate is a document the validator accepts for that
+action list; a repair request gets the ``<BehaviorTree ID="Repair">`` form. ``n`` candidates
+are sampled in one batch.
+
+Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for every one):
+
+================  =====================================================================
+``base_model``    embedded SmolLM2-135M-Instruct by default; a checkpoint folder or a hub id
+``adapter``       PEFT LoRA folder; default the adapter shipped with btgen when present,
+                  else the base model alone (``model_info["notes"]`` says so); ``none`` turns it off
+``constrained``   ``true`` (default) or ``false`` (free decoding, for comparison)
+``max_new_tokens`` token budget per candidate (default 384); a constrained answer that reaches
+                  it is closed to a valid document (``closed`` in ``model_info``)
+``dtype``         ``fp32`` (default) or ``bf16``
+``jump_forward``  ``true`` (default): tokens the grammar forces go in with the next forward pass
+``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
+                  since k greedy samples would be identical
+``palette``       palette (name or file) whose child-count rules the offered custom controls
+                  follow; without it they are looked up in the shipped palettes
+================  =====================================================================
+
+Failures are recorded in the result (``L00x`` when the model cannot be loaded, ``R003`` when the
+time budget runs out), never raised.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from ..errors import BtgenError
+from .base import Candidate, GenerationRequest, GenerationResult, Generator, failure
+
+_TRUE = ("1", "true", "yes", "on")
+_FALSE = ("0", "false", "no", "off")
+#: loaded models shared by every generator of the process: (base, adapter, dtype) -> (LoadedModel, Decoder)
+_MODELS: dict[tuple, tuple] = {}
+_LOCK = threading.Lock()
+
+
+def _flag(name: str, value) -> bool:
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text in _TRUE:
+        return True
+    if text in _FALSE:
+        return False
+    raise ValueError(f"option {name} must be true or false, not {value!r}")
+
+
+def shared_decoder(base_model=None, adapter=None, dtype="fp32"):
+    """The process-wide (LoadedModel, Decoder) for these settings, loaded on first use."""
+    from ..model.decode import Decoder
+    from ..model.load import load_model
+
+    key = (base_model, adapter, dtype)
+    with _LOCK:
+        found = _MODELS.get(key)
+        if found is None:
+            loaded = load_model(base_model, adapter, dtype)
+            found = (loaded, Decoder(loaded))
+            _MODELS[key] = found
+        return found
+
+
+class BtgenBot2Generator(Generator):
+    name = "btgenbot2"
+
+    def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
+                 max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
+                 palette=None, **options):
+        if options:
+            raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
+        self.base_model = base_model or None
+        self.adapter = adapter
+        self.constrained = _flag("constrained", constrained)
+        self.jump_forward = _flag("jump_forward", jump_forward)
+        self.max_new_tokens = int(max_new_tokens)
+        if self.max_new_tokens < 32:
+            raise ValueError("max_new_tokens must be at least 32")
+        if dtype not in ("fp32", "bf16"):
+            raise ValueError(f"dtype must be fp32 or bf16, not {dtype!r}")
+        self.dtype = dtype
+        self.sample_temperature = float(sample_temperature)
+        self.model_info: dict = {}
+        self._lock = threading.Lock()
+        self.palette = None
+        if palette is not None:
+            from ..palette import find_palette
+
+            self.palette = find_palette(str(palette)) if isinstance(palette, str) else palette
+
+    def use_palette(self, palette) -> None:
+        """Follow ``palette``'s child-count rules for offered controls (``btgen generate``/``serve`` call it)."""
+        self.palette = palette
+
+    # ---------------------------------------------------------------- model
+    def decoder(self):
+        """The (LoadedModel, Decoder) pair; raises :class:`BtgenError` when the model cannot be loaded."""
+        loaded, decoder = shared_decoder(self.base_model, self.adapter, self.dtype)
+        self.model_info = {"model": loaded.describe(), "base": loaded.base, "adapter": loaded.adapter,
+                           "dtype": loaded.dtype, "constrained": self.constrained, "notes": list(loaded.notes),
+                           "load_seconds": round(loaded.seconds, 3)}
+        return loaded, decoder
+
+    # ---------------------------------------------------------------- generation
+    def _answer(self, request: GenerationRequest, repair: bool) -> GenerationResult:
+        started = time.perf_counter()
+        try:
+            _, decoder = self.decoder()
+        except BtgenError as exc:
+            first = exc.diagnostics[0]
+            return GenerationResult([], time.perf_counter() - started, failure(first.code, first.message))
+        deadline = started + float(request.time_budget_s)
+        with self._lock:
+            prompt_ids = decoder.encode_chat(request.rendered_prompt())
+            from ..model.grammar import child_rules_for
+
+            rules = child_rules_for(request.actions, self.palette)
+            grammar = decoder.compiled(request.actions, repair=repair, child_rules=rules) if self.constrained else None
+            k = max(1, int(request.n))
+            temperature = float(request.temperature)
+            if k > 1 and temperature <= 0:
+                temperature = self.sample_temperature
+            stats = decoder.sample(prompt_ids, k=k, grammar=grammar, actions=request.actions,
+                                   max_new_tokens=self.max_new_tokens, temperature=temperature,
+                                   seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
+                                   tree_id="Repair" if repair else "MainTree", child_rules=rules)
+        candidates = []
+        for sample in stats.samples:
+            candidate = Candidate.from_text(sample.text, sample.seconds, prompt_tokens=stats.prompt_tokens,
+                                            completion_tokens=sample.tokens)
+            if stats.timed_out and not sample.finished:
+                candidate.error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out after "
+                                                  f"{sample.tokens} tokens")
+            candidates.append(candidate)
+        self.model_info.update({"prompt_tokens": stats.prompt_tokens,
+                                "completion_tokens": [s.tokens for s in stats.samples],
+                                "forced_tokens": [s.forced for s in stats.samples],
+                                "steps": [s.steps for s in stats.samples],
+                                "closed": [s.closed for s in stats.samples],
+                                "seconds": round(stats.seconds, 3)})
+        error = None
+        if stats.timed_out:
+            error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
+        return GenerationResult(candidates, time.perf_counter() - started, error)
+
+    def generate(self, request: GenerationRequest) -> GenerationResult:
+        return self._answer(request, repair=False)
+
+    def repair(self, request: GenerationRequest) -> GenerationResult:
+        return self._answer(request, repair=True)

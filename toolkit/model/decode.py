@@ -1,0 +1,243 @@
+"""The decoding loop: KV cache, grammar masks, jump-forward over forced tokens, k samples per batch.
+
+:class:`Decoder` owns a loaded model (:class:`~toolkit.model.load.LoadedModel`), the xgrammar
+tokenizer description and a cache of compiled grammars (one per action list). Each step runs
+one forward pass over the tokens added since the last one (the KV cache holds the rest):
+
+* constrained: before choosing a token, xgrammar fills a bitmask of the tokens the grammar
+  allows and the disallowed logits become -inf; after it, the tokens the grammar forces
+  (``find_jump_forward_tokens``: ``location="`` after ``<MoveTo``, a closing tag's name) are
+  accepted at once and fed with the chosen token in the same forward pass, so they cost no
+  sequential step. With k samples the rows advance in lockstep in one batch (one forward pass
+  for all rows); jump-forward is then skipped, because rows would need different lengths;
+* unconstrained: plain sampling, stopping at the end-of-sequence token or after ``</root>``.
+
+Closing guarantee: when a sample reaches ``max_new_tokens - reserve`` tokens, tokens that open a
+new element (any token containing ``<``) are refused whenever the grammar allows something
+else, so the current tag ends; at the next point between elements the document is closed with
+:func:`~toolkit.model.grammar.closing_suffix` (checked against the grammar), and the sample is
+marked ``closed``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
+
+
+@dataclass
+class Sample:
+    text: str
+    tokens: int              # completion tokens (chosen + forced)
+    forced: int = 0          # tokens accepted by jump-forward without a step of their own
+    steps: int = 0           # forward passes after the prompt
+    seconds: float = 0.0
+    closed: bool = False     # the token budget ran out and the closer finished the document
+    finished: bool = True    # the document is complete (always true when constrained)
+
+
+@dataclass
+class DecodeStats:
+    prompt_tokens: int = 0
+    prefill_seconds: float = 0.0
+    grammar_seconds: float = 0.0
+    seconds: float = 0.0
+    timed_out: bool = False
+    samples: list[Sample] = field(default_factory=list)
+
+
+class Decoder:
+    """Grammar-constrained (or free) sampling from one loaded model."""
+
+    def __init__(self, loaded, limits: GrammarLimits | None = None, reserve: int = 24):
+        import torch
+
+        self.loaded = loaded
+        self.model = loaded.model
+        self.tokenizer = loaded.tokenizer
+        self.limits = limits or GrammarLimits()
+        self.reserve = reserve
+        self.overrun = 160
+        self.vocab_size = int(self.model.get_output_embeddings().weight.shape[0])
+        self._info = None
+        self._compiler = None
+        self._grammars: dict[str, object] = {}
+        self.eos_ids = {i for i in (self.tokenizer.eos_token_id, getattr(self.model.generation_config,
+                                                                          "eos_token_id", None)) if isinstance(i, int)}
+        pieces = self.tokenizer.convert_ids_to_tokens(list(range(len(self.tokenizer))))
+        texts = [self.tokenizer.convert_tokens_to_string([p]) if p is not None else "" for p in pieces]
+        opens = torch.zeros(self.vocab_size, dtype=torch.bool)
+        gt = torch.zeros(self.vocab_size, dtype=torch.bool)
+        for i, text in enumerate(texts[: self.vocab_size]):
+            opens[i] = "<" in text
+            gt[i] = ">" in text
+        self._opens = opens
+        self._has_gt = gt.tolist()
+
+    # ------------------------------------------------------------------ grammar
+    def compiled(self, actions, repair: bool = False, child_rules: dict | None = None):
+        """The compiled grammar for ``actions`` (cached by its EBNF text); ``child_rules`` as in
+        :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None)."""
+        import xgrammar as xgr
+
+        if child_rules is None:
+            child_rules = child_rules_for(actions)
+        ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules)
+        found = self._grammars.get(ebnf)
+        if found is None:
+            if self._compiler is None:
+                self._info = xgr.TokenizerInfo.from_huggingface(self.tokenizer, vocab_size=self.vocab_size,
+                                                                stop_token_ids=sorted(self.eos_ids))
+                self._compiler = xgr.GrammarCompiler(self._info)
+            found = self._compiler.compile_grammar(ebnf)
+            self._grammars[ebnf] = found
+        return found
+
+    # ------------------------------------------------------------------ prompt
+    def encode_chat(self, prompt: str) -> list[int]:
+        """Token ids of ``prompt`` as the one user message of the model's chat template."""
+        messages = [{"role": "user", "content": prompt}]
+        if getattr(self.tokenizer, "chat_template", None):
+            ids = self.tokenizer.apply_chat_template(messages, add_generation_prompt=True, tokenize=True,
+                                                     return_dict=True)["input_ids"]
+        else:
+            ids = self.tokenizer(prompt, add_special_tokens=True)["input_ids"]
+        return list(ids)
+
+    # ------------------------------------------------------------------ decoding
+    def sample(self, prompt_ids: list[int], k: int = 1, grammar=None, actions=(), max_new_tokens: int = 512,
+               temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
+               deadline: float | None = None, tree_id: str = "MainTree",
+               child_rules: dict | None = None) -> DecodeStats:
+        """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
+
+        ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
+        sets :attr:`DecodeStats.timed_out`."""
+        import torch
+        import xgrammar as xgr
+
+        started = time.perf_counter()
+        stats = DecodeStats(prompt_tokens=len(prompt_ids))
+        if grammar is not None and child_rules is None:
+            child_rules = child_rules_for(actions)
+        k = max(1, int(k))
+        jump = jump_forward and grammar is not None and k == 1
+        matchers = [xgr.GrammarMatcher(grammar, terminate_without_stop_token=True) for _ in range(k)] \
+            if grammar is not None else None
+        bitmask = xgr.allocate_token_bitmask(k, self.vocab_size) if grammar is not None else None
+        rng = torch.Generator().manual_seed(int(seed))
+        rows = [[] for _ in range(k)]
+        forced = [0] * k
+        steps = [0] * k
+        closed = [False] * k
+        done = [False] * k
+        finished = [False] * k
+        suffix = [""] * k
+        row_seconds = [0.0] * k
+        pad = next(iter(self.eos_ids), 0)
+
+        first = list(prompt_ids)
+        if jump:  # the document frame is forced: prefill it with the prompt
+            head = matchers[0].find_jump_forward_tokens()
+            for token in head:
+                matchers[0].accept_token(token)
+            rows[0].extend(head)
+            forced[0] += len(head)
+            first += head
+        with torch.inference_mode():
+            t0 = time.perf_counter()
+            out = self.model(input_ids=torch.tensor([first]), use_cache=True, logits_to_keep=1)
+            past = out.cache
+            logits = out.logits[:, -1, :].float()
+            if k > 1:
+                past.batch_repeat_interleave(k)
+                logits = logits.repeat(k, 1)
+            stats.prefill_seconds = time.perf_counter() - t0
+            while not all(done):
+                if deadline is not None and time.perf_counter() > deadline:
+                    stats.timed_out = True
+                    break
+                if grammar is not None:
+                    tg = time.perf_counter()
+                    for i in range(k):
+                        if not done[i]:
+                            matchers[i].fill_next_token_bitmask(bitmask, i)
+                    xgr.apply_token_bitmask_inplace(logits, bitmask)
+                    stats.grammar_seconds += time.perf_counter() - tg
+                for i in range(k if grammar is not None else 0):
+                    if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
+                        limited = logits[i].masked_fill(self._opens, float("-inf"))
+                        if torch.isfinite(limited).any():
+                            logits[i] = limited
+                if temperature and temperature > 0:
+                    probs = torch.softmax(logits / float(temperature), dim=-1)
+                    chosen = torch.multinomial(probs, 1, generator=rng).squeeze(1).tolist()
+                else:
+                    chosen = torch.argmax(logits, dim=-1).tolist()
+                feed: list[list[int]] = []
+                for i in range(k):
+                    if done[i]:
+                        feed.append([pad])
+                        continue
+                    token = chosen[i]
+                    new = [token]
+                    steps[i] += 1
+                    if grammar is not None:
+                        matchers[i].accept_token(token)
+                        rows[i].append(token)
+                        if matchers[i].is_completed() or matchers[i].is_terminated():
+                            done[i] = finished[i] = True
+                        elif jump:
+                            extra = matchers[i].find_jump_forward_tokens()
+                            for t in extra:
+                                matchers[i].accept_token(t)
+                            rows[i].extend(extra)
+                            forced[i] += len(extra)
+                            new += extra
+                            if matchers[i].is_completed():
+                                done[i] = finished[i] = True
+                    else:
+                        if token in self.eos_ids:
+                            done[i] = True
+                        else:
+                            rows[i].append(token)
+                            if self._has_gt[token] and "</root>" in self.tokenizer.decode(rows[i][-8:]):
+                                done[i] = finished[i] = True
+                    if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
+                        done[i], finished[i], closed[i], suffix[i] = self._try_close(
+                            rows[i], matchers[i] if matchers else None, actions, len(rows[i]) >= max_new_tokens,
+                            tree_id, child_rules)
+                    if done[i]:
+                        row_seconds[i] = time.perf_counter() - started
+                    feed.append(new)
+                    if not done[i] and len(rows[i]) >= max_new_tokens + self.overrun:
+                        done[i] = True  # a tag longer than the grammar allows cannot happen; a last resort
+                        row_seconds[i] = time.perf_counter() - started
+                if all(done):
+                    break
+                # every row feeds one token, except k == 1 with jump-forward (several)
+                out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=1)
+                past = out.cache
+                logits = out.logits[:, -1, :].float()
+        stats.seconds = time.perf_counter() - started
+        for i in range(k):
+            text = self.tokenizer.decode(rows[i], skip_special_tokens=True) + suffix[i]
+            stats.samples.append(Sample(text=text, tokens=len(rows[i]), forced=forced[i], steps=steps[i],
+                                        seconds=row_seconds[i] or stats.seconds, closed=closed[i],
+                                        finished=finished[i] or closed[i]))
+        return stats
+
+    def _try_close(self, row, matcher, actions, hard: bool, tree_id: str = "MainTree", child_rules=None):
+        """``(done, finished, closed, suffix)`` for a sample at the end of its budget."""
+        text = self.tokenizer.decode(row, skip_special_tokens=True)
+        if matcher is None:
+            return (True, False, False, "") if hard else (False, False, False, "")
+        if not between_elements(text):
+            return False, False, False, ""
+        suffix = closing_suffix(text, actions, tree_id, child_rules)
+        probe = matcher.fork()
+        if probe.accept_string(suffix) and probe.is_completed():
+            return True, True, True, suffix
+        return (True, False, True, suffix) if hard else (False, False, False, "")
