@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed-$(shell (cat pyproject.toml; echo '$(NODEPS)') | sh
 help:
 	@echo "make conformance  certify a generator on the benchmark tasks (GENERATOR=reference by default; reports in conformance-report/)"
 	@echo "make test         run the test suite"
-	@echo "make bench        validation and tick throughput beside BT.CPP (and py_trees), hostile-input timings"
+	@echo "make bench        validation and tick throughput beside BT.CPP (and py_trees), simulation speed, model decoding speed"
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -48,6 +48,8 @@ conformance: $(STAMP) sysdeps
 bench: $(STAMP) sysdeps
 	$(BIN)/python benchmarks/bench_validate.py
 	$(BIN)/python benchmarks/bench_execute.py
+	$(BIN)/python benchmarks/bench_sim.py
+	$(BIN)/python benchmarks/bench_model.py --tasks 6 --max-new-tokens 256
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info
