@@ -100,6 +100,17 @@ def resolved_ports(node: TreeNode) -> dict[str, Any]:
     return out
 
 
+def ancestor_paths(node: TreeNode) -> list[str]:
+    """The paths of ``node``'s ancestors, root first."""
+    ancestors = []
+    parent = node.parent
+    while parent is not None:
+        ancestors.append(parent.path)
+        parent = parent.parent
+    ancestors.reverse()
+    return ancestors
+
+
 class Tracer:
     """Observe a tree; write JSONL (and a .btlog) as it runs; keep records for the summary."""
 
@@ -167,12 +178,7 @@ class Tracer:
                 self._record_failure(node)
 
     def _record_failure(self, node: TreeNode) -> None:
-        ancestors = []
-        parent = node.parent
-        while parent is not None:
-            ancestors.append(parent.path)
-            parent = parent.parent
-        ancestors.reverse()
+        ancestors = ancestor_paths(node)
         record = FailureRecord(self.tree.tick_count, self.tree.clock.now_ms(), node.uid, node.path,
                                node.registration_id, node.name, ancestors, resolved_ports(node),
                                node.blackboard.snapshot() if self.snapshot_blackboard else {},

@@ -59,7 +59,7 @@ from typing import Any
 
 from ..execute.nodes.base import TreeNode
 from ..execute.status import FAILURE, RUNNING, Status
-from ..execute.trace import resolved_ports
+from ..execute.trace import ancestor_paths, resolved_ports
 from ..tree.model import Document, Node
 from ..tree.parse import parse_document
 from ..tree.serialize import serialize, serialize_node
@@ -153,10 +153,6 @@ class Repair:
 
     def to_json(self) -> dict:
         return asdict(self)
-
-
-def _element_xml(element: Node) -> str:
-    return serialize_node(element)
 
 
 def _find_parent(document: Document, target: Node) -> tuple[Node | None, int]:
@@ -257,7 +253,7 @@ class RuntimeValidator:
         if element is None:
             return None
         repair = Repair(self.tree.tick_count, self.tree.clock.now_ms(), node.path, node.registration_id,
-                        getattr(node, "failure_reason", None), before=_element_xml(element))
+                        getattr(node, "failure_reason", None), before=serialize_node(element))
         self.repairs.append(repair)
         new = self._regenerate(node, element, repair)
         if new is None:
@@ -266,13 +262,8 @@ class RuntimeValidator:
         return new.execute_tick()
 
     def failure_record(self, node: TreeNode) -> dict[str, Any]:
-        ancestors = []
-        parent = node.parent
-        while parent is not None:
-            ancestors.append(parent.path)
-            parent = parent.parent
         return {"path": node.path, "node": node.registration_id, "name": node.name,
-                "ancestors": list(reversed(ancestors)), "ports": resolved_ports(node),
+                "ancestors": ancestor_paths(node), "ports": resolved_ports(node),
                 "blackboard": node.blackboard.snapshot(), "reason": getattr(node, "failure_reason", None),
                 "tick": self.tree.tick_count, "time_ms": self.tree.clock.now_ms()}
 
@@ -310,7 +301,7 @@ class RuntimeValidator:
         except (ValueError, ExecutionError) as exc:
             repair.error = f"the repair cannot be spliced in: {exc}"
             return None
-        repair.after = _element_xml(subtree)
+        repair.after = serialize_node(subtree)
         holder, index = _find_parent(self.document, element)
         if holder is not None:
             spliced = copy.deepcopy(subtree)
