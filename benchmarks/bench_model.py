@@ -58,14 +58,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tasks", type=int, default=6)
     parser.add_argument("--max-new-tokens", type=int, default=256)
+    parser.add_argument("--adapter", help="adapter folder (default: the shipped one; 'none' for the base model)")
     parser.add_argument("--json", metavar="OUT.json")
     args = parser.parse_args(argv)
 
-    from toolkit.generators.btgenbot2 import shared_decoder
+    from toolkit.generators.btgenbot2 import model_prompt, shared_decoder
 
     t0 = time.perf_counter()
-    loaded32, dec32 = shared_decoder(None, None, "fp32")
-    loaded16, dec16 = shared_decoder(None, None, "bf16")
+    loaded32, dec32 = shared_decoder(None, args.adapter, "fp32")
+    loaded16, dec16 = shared_decoder(None, args.adapter, "bf16")
     print(f"models loaded in {time.perf_counter() - t0:.1f} s: {loaded32.describe()}; {loaded16.describe()}",
           file=sys.stderr)
     files = sorted(tasks_dir().glob("*.yaml"))
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
         request = request_for_task(task)
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
         options = ValidationOptions(actions=frozenset(request.action_names))
-        ids = dec32.encode_chat(request.prompt)
+        ids = dec32.encode_chat(model_prompt(request, loaded32.instruction))
         t = time.perf_counter()
         g32 = dec32.compiled(request.actions)
         compile_s.append(time.perf_counter() - t)
@@ -133,7 +134,7 @@ def main(argv=None) -> int:
               f"{p90(row['latency']):7.2f} {median / base_latency:7.2f} {100 * row['valid'] / row['trees']:6.0f}% "
               f"{mask:12.2f}")
     request = request_for_task(chosen[0])
-    ids = dec32.encode_chat(request.prompt)
+    ids = dec32.encode_chat(model_prompt(request, loaded32.instruction))
     cached = dec32.sample(ids, grammar=None, max_new_tokens=24)
     with_cache = 24 / (cached.seconds - cached.prefill_seconds)
     without = no_cache_rate(dec32, ids, 12)

@@ -82,3 +82,25 @@ def test_request_from_prompt_recovers_the_actions(palette):
     repair = request_from_prompt(render_prompt(type(request)(kind="repair", description="x", actions=request.actions,
                                                               tree="<root/>", failure={})))
     assert repair.kind == "repair"
+
+
+def test_max_tokens_shortens_the_answer(server):
+    request = request_for_task(load_task(TASK), time_budget_s=120)
+    sizes = {}
+    for limit in (None, 40):
+        body = {"messages": [{"role": "user", "content": request.prompt}]}
+        if limit is not None:
+            body["max_tokens"] = limit
+        post = urllib.request.Request(url(server, "/v1/chat/completions"), data=json.dumps(body).encode(),
+                                      headers={"Content-Type": "application/json"}, method="POST")
+        with urllib.request.urlopen(post, timeout=120) as response:
+            sizes[limit] = json.loads(response.read())["usage"]["completion_tokens"]
+    # the server's own budget is 56 (plus the closing overrun); max_tokens=40 must start closing sooner
+    assert sizes[40] < sizes[None]
+    bad = urllib.request.Request(url(server, "/v1/chat/completions"),
+                                 data=json.dumps({"messages": [{"role": "user", "content": "x"}],
+                                                  "max_tokens": 0}).encode(),
+                                 headers={"Content-Type": "application/json"}, method="POST")
+    with pytest.raises(urllib.error.HTTPError) as caught:
+        urllib.request.urlopen(bad, timeout=10)
+    assert caught.value.code == 400

@@ -16,8 +16,9 @@ from toolkit.cli import main
 from toolkit.errors import BtgenError
 from toolkit.model.cache import ensure_embedded
 from toolkit.model.load import load_model, load_tokenizer
-from toolkit.train.data import IGNORE, encode, fit_length, prepare, prompt_text, read_jsonl
-from toolkit.train.loop import MAX_ADAPTER_BYTES, latest_checkpoint
+from toolkit.generators.prompt import COMPACT_INSTRUCTION
+from toolkit.train.data import IGNORE, collate, encode, fit_length, prepare, prompt_text, read_jsonl
+from toolkit.train.loop import MAX_ADAPTER_BYTES, label_loss, latest_checkpoint
 
 INSTRUCTION = "Write the behavior tree as BehaviorTree.CPP v4 XML."
 PLACES = ["dock", "packing", "shelf_a", "charger"]
@@ -59,6 +60,40 @@ def test_loss_is_on_the_answer_only(tokenizer):
     assert prompt_text(record("dock")).endswith("### Response:\n")
 
 
+def test_compact_instruction_replaces_the_records_own(tokenizer):
+    text = prompt_text(record("dock"), COMPACT_INSTRUCTION)
+    assert text.startswith("### Instruction:\n" + COMPACT_INSTRUCTION + "\n\n### Input:\nDrive to dock.")
+    assert INSTRUCTION not in text
+    assert len(encode(record("dock"), tokenizer, COMPACT_INSTRUCTION)) < len(encode(record("dock"), tokenizer)) + 10
+
+
+def test_widths_are_padded_to_the_multiple(tokenizer):
+    batch = [encode(record("dock"), tokenizer), encode(record("dock", "packing", "charger"), tokenizer)]
+    ids, mask, labels = collate(batch, 0, multiple=64)
+    assert ids.shape[1] % 64 == 0 and ids.shape[1] - max(len(e) for e in batch) < 64
+    assert int(mask.sum()) == sum(len(e) for e in batch) and int((labels != IGNORE).sum()) == \
+        sum(1 for e in batch for t in e.labels if t != IGNORE)
+
+
+def test_label_loss_equals_the_loss_over_all_logits(tokenizer):
+    """The head applied only where labels are learnt gives the loss of the full projection."""
+    import torch
+    from peft import LoraConfig, get_peft_model
+    from transformers import AutoModelForCausalLM
+
+    model = AutoModelForCausalLM.from_pretrained(str(ensure_embedded()), dtype=torch.float32)
+    model = get_peft_model(model, LoraConfig(r=4, lora_alpha=8, target_modules=["q_proj"], task_type="CAUSAL_LM"))
+    batch = [encode(record("dock"), tokenizer), encode(record("charger", "packing"), tokenizer)]
+    ids, mask, labels = collate(batch, tokenizer.pad_token_id, multiple=64)
+    with torch.no_grad():
+        ours, learnt = label_loss(model, ids, mask, labels)
+        logits = model(input_ids=ids, attention_mask=mask).logits[:, :-1]
+        full = torch.nn.functional.cross_entropy(logits.reshape(-1, logits.size(-1)), labels[:, 1:].reshape(-1),
+                                                 ignore_index=IGNORE, reduction="sum")
+    assert learnt == int((labels[:, 1:] != IGNORE).sum())
+    assert torch.allclose(ours, full, rtol=1e-4), (float(ours), float(full))
+
+
 def test_max_length_is_fitted_and_long_examples_are_left_out(tokenizer):
     records = [record("dock"), record(*PLACES, *PLACES)]
     kept, length, dropped = prepare(records, tokenizer)
@@ -97,7 +132,11 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
         assert {str(handle.get_tensor(k).dtype) for k in handle.keys()} == {"torch.float16"}
     card = (adapter / "README.md").read_text()
     assert "r=16, alpha=32" in card and "s per step" in card
+    assert json.loads((adapter / "btgen.json").read_text())["instruction"] == COMPACT_INSTRUCTION
     assert latest_checkpoint(out).name == "step-2"
+    # a checkpoint is itself a loadable adapter, with the instruction it was trained on
+    early = load_model(adapter=str(latest_checkpoint(out)))
+    assert early.adapter == str(latest_checkpoint(out)) and early.instruction == COMPACT_INSTRUCTION
 
     assert main(args + ["--max-steps", "3"]) == 0  # the same command, one step more: resumes
     err = capsys.readouterr().err
@@ -111,3 +150,18 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
 
     loaded = load_model(adapter=str(adapter))  # the trained adapter loads and merges
     assert loaded.adapter == str(adapter) and "adapter" in loaded.describe()
+    assert loaded.instruction == COMPACT_INSTRUCTION  # so btgenbot2 prompts it with what it learnt
+
+
+def test_model_prompt_swaps_in_the_adapters_instruction():
+    from toolkit.generators import request_for_task
+    from toolkit.generators.btgenbot2 import model_prompt
+    from toolkit.generators.prompt import INSTRUCTION as STANDARD
+    from toolkit.sim.task import load_task
+
+    request = request_for_task(load_task("nav-easy-01"))
+    assert model_prompt(request, None) == request.prompt
+    swapped = model_prompt(request, COMPACT_INSTRUCTION)
+    assert swapped == request.prompt.replace(STANDARD, COMPACT_INSTRUCTION, 1) and STANDARD not in swapped
+    repair = type(request)(kind="repair", description="x", actions=request.actions, tree="<root/>", failure={})
+    assert model_prompt(repair, COMPACT_INSTRUCTION) == repair.rendered_prompt()

@@ -37,7 +37,11 @@ def register(subparsers) -> None:
     parser.add_argument("--warmup", type=float, default=0.1, help="warmup ratio (default 0.1)")
     parser.add_argument("--r", type=int, default=16, help="LoRA rank (default 16)")
     parser.add_argument("--alpha", type=int, default=32, help="LoRA alpha (default 32)")
-    parser.add_argument("--dropout", type=float, default=0.05, help="LoRA dropout (default 0.05)")
+    parser.add_argument("--dropout", type=float, default=0.0,
+                        help="LoRA dropout (default 0: on a CPU its masks cost more than a quarter of a step)")
+    parser.add_argument("--instruction", choices=("compact", "dataset"), default="compact",
+                        help="train with the short instruction the generator then prompts with (default), or "
+                             "with each record's own instruction")
     parser.add_argument("--targets", default=",".join(("q_proj", "k_proj", "v_proj", "o_proj", "gate_proj",
                                                        "up_proj", "down_proj")),
                         help="comma-separated target modules (default: the seven projections)")
@@ -72,6 +76,7 @@ def run(args) -> int:
                          max_length=args.max_length, max_steps=args.max_steps, limit=args.limit,
                          save_steps=args.save_steps, eval_samples=args.eval_samples,
                          eval_max_new_tokens=args.eval_max_new_tokens, precision=args.precision, qlora=args.qlora,
+                         instruction=args.instruction,
                          seed=args.seed, resume=args.resume, threads=args.threads)
     result = train(config)
     print(result.adapter)

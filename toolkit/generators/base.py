@@ -116,6 +116,8 @@ class GenerationRequest:
     feedback: dict | None = None
     failure: dict | None = None
     tree: str | None = None
+    #: a cap on the answer's length in tokens (an OpenAI ``max_tokens``); None: the generator's own budget
+    max_tokens: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -133,6 +135,8 @@ class GenerationRequest:
             data["prompt"] = self.prompt
         if self.feedback is not None:
             data["feedback"] = self.feedback
+        if self.max_tokens is not None:
+            data["max_tokens"] = self.max_tokens
         if self.kind == "repair" or self.failure is not None or self.tree is not None:
             data["failure"] = self.failure
             data["tree"] = self.tree
@@ -154,7 +158,8 @@ class GenerationRequest:
                    temperature=float(data.get("temperature", 0.0)),
                    time_budget_s=float(data.get("time_budget_s", 60.0)),
                    prompt=data.get("prompt"), failure=data.get("failure"), tree=data.get("tree"),
-                   feedback=data.get("feedback"))
+                   feedback=data.get("feedback"),
+                   max_tokens=int(data["max_tokens"]) if data.get("max_tokens") is not None else None)
 
     @property
     def action_names(self) -> list[str]:
@@ -163,13 +168,13 @@ class GenerationRequest:
     def action(self, name: str) -> ActionSpec | None:
         return next((a for a in self.actions if a.name == name), None)
 
-    def rendered_prompt(self) -> str:
+    def rendered_prompt(self, instruction: str | None = None) -> str:
         """``prompt`` when set, else the text :func:`toolkit.generators.prompt.render_prompt` gives."""
         if self.prompt is not None:
             return self.prompt
         from .prompt import render_prompt
 
-        return render_prompt(self)
+        return render_prompt(self, instruction)
 
 
 @dataclass
@@ -276,8 +281,8 @@ def request_for_task(task, shots: int = 0, examples: Sequence[Mapping[str, str]]
     Actions come from the task's action list, with ports from the task's
     palette bound to its world (so world-bound ports list their values). With
     ``shots=1`` the first of ``examples`` is the worked example; when none is
-    given, the nearest example of the shipped corpus (``examples/trees``) over
-    the same palette is used (:func:`toolkit.generators.corpus.nearest_example`).
+    given, the nearest example of the training split (``datasets/btgen-synth/train.jsonl``)
+    over the same palette is used (:func:`toolkit.generators.corpus.nearest_examples`).
     An example whose tree is the task's own reference tree, or whose
     description is the task's, is never used. ``prompt`` is the exact text of
     :func:`toolkit.generators.prompt.render_prompt`.

@@ -1,7 +1,9 @@
 """``btgenbot2``: the embedded small model, with grammar-constrained decoding.
 
 The prompt is :func:`~toolkit.generators.prompt.render_prompt`'s text (the request's ``prompt``),
-sent as the one user message of the model's chat template. With ``constrained`` (the default)
+sent as the one user message of the model's chat template. An adapter trained with another
+instruction (``btgen.json`` beside it, e.g. the compact one) gets that instruction in place of
+the standard one at the head of the prompt: the model is asked in the words it learnt. With ``constrained`` (the default)
 the answer is decoded under the grammar compiled from the request's action list
 (:mod:`toolkit.model.grammar`), so every candidate is a document the validator accepts for that
 action list; a repair request gets the ``<BehaviorTree ID="Repair">`` form. ``n`` candidates
@@ -69,6 +71,17 @@ def shared_decoder(base_model=None, adapter=None, dtype="fp32"):
         return found
 
 
+def model_prompt(request: GenerationRequest, instruction: str | None) -> str:
+    """The request's prompt, its standard instruction swapped for ``instruction`` (generate requests)."""
+    from .prompt import INSTRUCTION
+
+    text = request.rendered_prompt()
+    head = "### Instruction:\n" + INSTRUCTION
+    if instruction and request.kind != "repair" and text.startswith(head):
+        return "### Instruction:\n" + instruction + text[len(head):]
+    return text
+
+
 class BtgenBot2Generator(Generator):
     name = "btgenbot2"
 
@@ -113,23 +126,26 @@ class BtgenBot2Generator(Generator):
     def _answer(self, request: GenerationRequest, repair: bool) -> GenerationResult:
         started = time.perf_counter()
         try:
-            _, decoder = self.decoder()
+            loaded, decoder = self.decoder()
         except BtgenError as exc:
             first = exc.diagnostics[0]
             return GenerationResult([], time.perf_counter() - started, failure(first.code, first.message))
         deadline = started + float(request.time_budget_s)
         with self._lock:
-            prompt_ids = decoder.encode_chat(request.rendered_prompt())
+            prompt_ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
             from ..model.grammar import child_rules_for
 
             rules = child_rules_for(request.actions, self.palette)
             grammar = decoder.compiled(request.actions, repair=repair, child_rules=rules) if self.constrained else None
             k = max(1, int(request.n))
+            # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
+            budget = self.max_new_tokens if request.max_tokens is None else \
+                max(32, min(self.max_new_tokens, int(request.max_tokens)))
             temperature = float(request.temperature)
             if k > 1 and temperature <= 0:
                 temperature = self.sample_temperature
             stats = decoder.sample(prompt_ids, k=k, grammar=grammar, actions=request.actions,
-                                   max_new_tokens=self.max_new_tokens, temperature=temperature,
+                                   max_new_tokens=budget, temperature=temperature,
                                    seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
                                    tree_id="Repair" if repair else "MainTree", child_rules=rules)
         candidates = []

@@ -30,6 +30,14 @@ from ..errors import BtgenError, error
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_CORPUS = REPO / "examples" / "trees"
+#: where one-shot prompts take their worked example: the training split of the synthetic dataset
+#: (the nearest record over the same palette; never the benchmark's own trees), else the examples
+TRAINING_SPLIT = REPO / "datasets" / "btgen-synth" / "train.jsonl"
+
+
+def shot_corpus() -> Path:
+    """The corpus one-shot examples come from: the training split when it is present."""
+    return TRAINING_SPLIT if TRAINING_SPLIT.is_file() else DEFAULT_CORPUS
 
 #: Descriptions of the shipped example trees that carry no comment (file stem -> text).
 DESCRIPTIONS = {
@@ -263,8 +271,9 @@ def example_input(example: Example, palette=None) -> str:
 def nearest_examples(description: str, actions: Sequence, palette=None, k: int = 1,
                      corpus: str | Path | None = None) -> list[dict]:
     """The ``k`` nearest corpus examples as ``{"input", "output"}``, preferring examples whose nodes
-    all belong to ``palette`` (a :class:`~toolkit.palette.Palette` or a name: the same robot)."""
-    examples = load_corpus(corpus)
+    all belong to ``palette`` (a :class:`~toolkit.palette.Palette` or a name: the same robot).
+    ``corpus`` defaults to :func:`shot_corpus`, the training split."""
+    examples = load_corpus(corpus if corpus is not None else shot_corpus())
     names = [a.name if hasattr(a, "name") else str(a) for a in actions]
     if isinstance(palette, str):
         from ..palette import find_palette

@@ -74,6 +74,12 @@ INSTRUCTION = (
     "where it says how many times."
 )
 
+#: The instruction the shipped adapter is trained with and prompted by. Under grammar-constrained
+#: decoding the format rules of :data:`INSTRUCTION` are enforced by the grammar, so a fine-tuned model
+#: needs only the task; the long text would cost ~290 prompt tokens per training example and per tree
+#: (half the sequence, measured on the synthetic dataset with SmolLM2's tokenizer).
+COMPACT_INSTRUCTION = "Write the BehaviorTree.CPP v4 XML tree for the robot task below, using only the listed Actions."
+
 REPAIR_INSTRUCTION = (
     "A behavior tree written for the robot task below failed while it ran. The failure record names the "
     "node that failed (its path in the tree), its ancestors, its port values and the blackboard.\n"
@@ -151,10 +157,14 @@ def parse_alpaca_input(text: str) -> tuple[str, list[str]]:
     return " ".join(text[:match.start()].split()), names
 
 
-def render_prompt(request) -> str:
-    """The exact text a model sees for ``request`` (a :class:`GenerationRequest`)."""
+def render_prompt(request, instruction: str | None = None) -> str:
+    """The exact text a model sees for ``request`` (a :class:`GenerationRequest`).
+
+    ``instruction`` replaces :data:`INSTRUCTION` for generate requests (a model trained with another
+    instruction, e.g. :data:`COMPACT_INSTRUCTION`, is prompted with the one it learnt).
+    """
     repair = request.kind == "repair"
-    blocks = ["### Instruction:\n" + (REPAIR_INSTRUCTION if repair else INSTRUCTION)]
+    blocks = ["### Instruction:\n" + (REPAIR_INSTRUCTION if repair else instruction or INSTRUCTION)]
     for example in request.examples:
         blocks.append("### Example input:\n" + example["input"].strip())
         blocks.append("### Example output:\n" + example["output"].strip())

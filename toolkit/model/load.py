@@ -40,6 +40,8 @@ class LoadedModel:
     dtype: str
     seconds: float
     notes: list[str] = field(default_factory=list)
+    #: the instruction the adapter was trained with (``btgen.json`` beside it); None: the standard one
+    instruction: str | None = None
 
     def describe(self) -> str:
         text = f"{self.base} ({self.dtype})"
@@ -91,6 +93,22 @@ def resolve_adapter(adapter: str | None) -> tuple[str | None, str | None]:
     return str(path), None
 
 
+def adapter_instruction(adapter_dir: str | None) -> str | None:
+    """The instruction ``btgen train`` recorded in ``ADAPTER/btgen.json`` (None when there is none)."""
+    if adapter_dir is None:
+        return None
+    path = Path(adapter_dir) / "btgen.json"
+    if not path.is_file():
+        return None
+    import json
+
+    try:
+        value = json.loads(path.read_text(encoding="utf-8")).get("instruction")
+    except (ValueError, AttributeError):
+        raise BtgenError(error("L003", f"{path} is not a JSON object", file=str(path))) from None
+    return value if isinstance(value, str) and value.strip() else None
+
+
 def load_tokenizer(base: str, local: bool):
     from transformers import AutoTokenizer
 
@@ -126,4 +144,4 @@ def load_model(base_model: str | None = None, adapter: str | None = None, dtype:
     notes = [note] if note else []
     return LoadedModel(model, tokenizer, base if not local or base_model not in EMBEDDED_ALIASES
                        else "SmolLM2-135M-Instruct (embedded)", adapter_dir, dtype,
-                       time.perf_counter() - started, notes)
+                       time.perf_counter() - started, notes, adapter_instruction(adapter_dir))

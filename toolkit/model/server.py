@@ -1,7 +1,9 @@
 """An OpenAI-compatible HTTP server over a generator (``btgen serve``), on the standard library.
 
 Endpoints: ``GET /v1/models`` and ``POST /v1/chat/completions`` (``messages``, ``n``,
-``temperature``, ``seed``, ``max_tokens``; no streaming). The last user message is the prompt,
+``temperature``, ``seed``, ``max_tokens`` or ``max_completion_tokens``; no streaming). ``max_tokens``
+only shortens the generator's own budget, and not below 32 tokens under a grammar, which needs
+that much room to close the document. The last user message is the prompt,
 used verbatim. For grammar-constrained decoding the server rebuilds the request the prompt came
 from (:func:`request_from_prompt`): the ``### Input:`` block gives the description and the
 offered action names; their ports come from ``--palette`` (bound to ``--world``) when the
@@ -174,6 +176,11 @@ class ModelServer(ThreadingHTTPServer):
         request.n = max(1, min(int(body.get("n") or 1), 16))
         request.temperature = float(body.get("temperature") or 0.0)
         request.seed = int(body.get("seed") or 0)
+        limit = body.get("max_completion_tokens", body.get("max_tokens"))
+        if limit is not None:
+            if int(limit) < 1:
+                raise ValueError("max_tokens must be at least 1")
+            request.max_tokens = int(limit)
         request.time_budget_s = self.time_budget
         return request
 

@@ -45,11 +45,16 @@ def read_jsonl(path: str | Path, limit: int | None = None) -> list[dict]:
     return records
 
 
-def prompt_text(record: dict) -> str:
-    """The user message for a record: the inference prompt's layout."""
+def prompt_text(record: dict, instruction: str | None = None) -> str:
+    """The user message for a record: the inference prompt's layout.
+
+    ``instruction`` replaces the record's own (``btgen train --instruction compact`` trains every
+    record with :data:`~toolkit.generators.prompt.COMPACT_INSTRUCTION`).
+    """
     blocks = []
-    if record.get("instruction", "").strip():
-        blocks.append("### Instruction:\n" + record["instruction"].strip())
+    text = instruction if instruction is not None else record.get("instruction", "")
+    if text.strip():
+        blocks.append("### Instruction:\n" + text.strip())
     if record.get("input", "").strip():
         blocks.append("### Input:\n" + record["input"].strip())
     blocks.append("### Response:\n")
@@ -65,9 +70,9 @@ class Example:
         return len(self.input_ids)
 
 
-def encode(record: dict, tokenizer) -> Example:
+def encode(record: dict, tokenizer, instruction: str | None = None) -> Example:
     """Token ids of prompt + answer and the labels (prompt masked)."""
-    user = {"role": "user", "content": prompt_text(record)}
+    user = {"role": "user", "content": prompt_text(record, instruction)}
     answer = record["output"].strip()
     if getattr(tokenizer, "chat_template", None):
         prompt_ids = tokenizer.apply_chat_template([user], add_generation_prompt=True, tokenize=True,
@@ -93,19 +98,25 @@ def fit_length(lengths: list[int], cap: int = 2048, multiple: int = 8) -> int:
     return min(cap, -(-longest // multiple) * multiple)
 
 
-def prepare(records: list[dict], tokenizer, max_length: int | None = None, cap: int = 2048):
+def prepare(records: list[dict], tokenizer, max_length: int | None = None, cap: int = 2048,
+            instruction: str | None = None):
     """``(examples, max_length, dropped)``: examples longer than ``max_length`` are left out."""
-    examples = [encode(r, tokenizer) for r in records]
+    examples = [encode(r, tokenizer, instruction) for r in records]
     length = max_length or fit_length([len(e) for e in examples if len(e) <= cap] or [cap], cap=cap)
     kept = [e for e in examples if len(e) <= length]
     return kept, length, len(examples) - len(kept)
 
 
-def collate(batch: list[Example], pad_id: int):
-    """Right-padded tensors: input_ids, attention_mask, labels."""
+def collate(batch: list[Example], pad_id: int, multiple: int = 1):
+    """Right-padded tensors: input_ids, attention_mask, labels, ``multiple`` dividing the width.
+
+    On a CPU every new tensor shape makes oneDNN build new kernels (seconds, single-threaded), so
+    the training loop pads to a multiple of 64: a few widths recur instead of one per batch.
+    """
     import torch
 
     width = max(len(e) for e in batch)
+    width = -(-width // multiple) * multiple
     ids = torch.full((len(batch), width), pad_id, dtype=torch.long)
     mask = torch.zeros((len(batch), width), dtype=torch.long)
     labels = torch.full((len(batch), width), IGNORE, dtype=torch.long)

@@ -41,7 +41,8 @@ def _palette_for(record: dict):
         return None
 
 
-def evaluate_records(model, tokenizer, records: list[dict], max_new_tokens: int = 384, decoder=None) -> dict:
+def evaluate_records(model, tokenizer, records: list[dict], max_new_tokens: int = 384, decoder=None,
+                     instruction: str | None = None) -> dict:
     from ..generators.prompt import parse_alpaca_input
     from ..model.decode import Decoder
     from ..tree.extract import extract_candidate
@@ -54,7 +55,7 @@ def evaluate_records(model, tokenizer, records: list[dict], max_new_tokens: int 
     decoder = decoder or Decoder(_Loaded(model, tokenizer))
     predictions, syntax, checked, valid, tokens = [], 0, 0, 0, 0
     for record in records:
-        stats = decoder.sample(decoder.encode_chat(prompt_text(record)), grammar=None,
+        stats = decoder.sample(decoder.encode_chat(prompt_text(record, instruction)), grammar=None,
                                max_new_tokens=max_new_tokens)
         text = stats.samples[0].text
         tokens += stats.samples[0].tokens

@@ -6,8 +6,17 @@ in 4-bit NF4 (QLoRA) with bf16 compute, unless ``qlora=False``. Gradient accumul
 micro-batches of ``batch_size`` into the effective batch (``effective_batch``, 16 by default).
 Examples are padded per micro-batch, so short trees cost short steps.
 
-Checkpoints (``OUT/checkpoints/step-N/``: the adapter in fp32, optimizer, scheduler and the step)
-are written every ``save_steps`` optimizer steps and at every epoch end; the two newest are kept.
+What makes a CPU step affordable (measured on 2 cores, SmolLM2-135M, 4 x 576 tokens): bf16
+autocast (AMX) instead of fp32, 28 s -> 21 s; LoRA dropout 0 (its Bernoulli masks were 28% of
+the step), and the vocabulary projection computed only where a label is learnt (the answer is a
+sixth of the sequence), 21 s -> 14 s; and the compact instruction
+(:data:`~toolkit.generators.prompt.COMPACT_INSTRUCTION`, ``instruction="compact"``, the default),
+which drops ~290 of the ~600 tokens of every example. The instruction used is written to
+``adapter/btgen.json`` so that the generator prompts the model with the text it learnt.
+
+Checkpoints (``OUT/checkpoints/step-N/``: the adapter in fp32 with its config, so that the folder
+loads as an adapter (``-O adapter=OUT/checkpoints/step-N``) while training goes on; optimizer,
+scheduler and the step) are written every ``save_steps`` optimizer steps and at every epoch end; the two newest are kept.
 Running the same command again resumes from the newest one: the data order of every epoch is
 fixed by the seed, so a resumed run takes the same steps as one that never stopped. The final
 adapter goes to ``OUT/adapter/`` (fp16 safetensors and a model card), the step log to
@@ -30,6 +39,10 @@ from ..errors import BtgenError, error
 
 TARGETS = ("q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down_proj")
 MAX_ADAPTER_BYTES = 25 * 1024 * 1024
+#: a checkpoint's adapter weights (fp32), named as PEFT loads them
+CHECKPOINT_WEIGHTS = "adapter_model.safetensors"
+#: micro-batch widths on a CPU are rounded up to this, so oneDNN's kernels for a width are reused
+PAD_MULTIPLE = 64
 
 
 @dataclass
@@ -43,7 +56,7 @@ class TrainConfig:
     warmup: float = 0.1
     r: int = 16
     alpha: int = 32
-    dropout: float = 0.05
+    dropout: float = 0.0        # LoRA dropout; masks are a large share of a CPU step
     targets: tuple = TARGETS
     batch_size: int = 4
     effective_batch: int = 16
@@ -59,6 +72,7 @@ class TrainConfig:
     seed: int = 0
     resume: bool = True
     threads: int | None = None
+    instruction: str = "compact"  # compact | dataset (each record's own instruction)
 
 
 @dataclass
@@ -141,6 +155,38 @@ def _save_adapter_fp16(model, folder: Path) -> int:
     return (folder / "adapter_model.safetensors").stat().st_size
 
 
+def instruction_text(config: TrainConfig) -> str | None:
+    """The instruction every example is trained with; None keeps each record's own."""
+    from ..generators.prompt import COMPACT_INSTRUCTION
+
+    if config.instruction == "compact":
+        return COMPACT_INSTRUCTION
+    if config.instruction == "dataset":
+        return None
+    raise BtgenError(error("L005", f"instruction must be compact or dataset, not {config.instruction!r}"))
+
+
+def label_loss(model, ids, mask, labels):
+    """Summed cross-entropy over the learnt tokens, with the vocabulary projection only at their positions.
+
+    A causal LM's head applied to every position is most of the memory and a large share of the
+    compute when the prompt is masked; the hidden states are selected first, which gives the same
+    loss as projecting everything.
+    """
+    import torch
+
+    inner = model.get_base_model()
+    body, head = getattr(inner, inner.base_model_prefix, None), inner.get_output_embeddings()
+    targets = labels[:, 1:]
+    keep = targets != -100
+    if body is None or head is None:  # an architecture without the usual body/head split
+        logits = model(input_ids=ids, attention_mask=mask).logits[:, :-1][keep].float()
+    else:
+        hidden = body(input_ids=ids, attention_mask=mask).last_hidden_state
+        logits = head(hidden[:, :-1][keep]).float()
+    return torch.nn.functional.cross_entropy(logits, targets[keep], reduction="sum"), int(keep.sum())
+
+
 def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flush=True)) -> TrainResult:
     """Train (or resume) a LoRA adapter as ``config`` says; returns where it went and how fast it was."""
     import torch
@@ -183,7 +229,9 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
 
     started_load = time.perf_counter()
     model, tokenizer, base = _load_base(config, device, qlora)
-    examples, max_length, dropped = prepare(records, tokenizer, config.max_length, config.max_length_cap)
+    instruction = instruction_text(config)
+    examples, max_length, dropped = prepare(records, tokenizer, config.max_length, config.max_length_cap,
+                                            instruction)
     if not examples:
         raise BtgenError(error("L004", f"every example is longer than {max_length} tokens",
                                hint="raise --max-length"))
@@ -202,7 +250,10 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     step, evaluations, train_seconds = 0, [], 0.0
     if checkpoint is not None:
         state = json.loads((checkpoint / "state.json").read_text())
-        set_peft_model_state_dict(model, load_file(str(checkpoint / "adapter.safetensors")))
+        weights = checkpoint / CHECKPOINT_WEIGHTS
+        if not weights.is_file():  # checkpoints written before they were loadable adapters
+            weights = checkpoint / "adapter.safetensors"
+        set_peft_model_state_dict(model, load_file(str(weights)))
         optimizer.load_state_dict(torch.load(checkpoint / "optimizer.pt", weights_only=True))
         scheduler.load_state_dict(torch.load(checkpoint / "scheduler.pt", weights_only=True))
         step, evaluations, train_seconds = state["step"], state.get("evaluations", []), state.get("train_seconds", 0.0)
@@ -231,7 +282,9 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         from peft import get_peft_model_state_dict
 
         save_file({k: v.detach().cpu().contiguous() for k, v in get_peft_model_state_dict(model).items()},
-                  str(work / "adapter.safetensors"))
+                  str(work / CHECKPOINT_WEIGHTS), metadata={"format": "pt"})
+        model.peft_config["default"].save_pretrained(str(work))
+        (work / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
         torch.save(optimizer.state_dict(), work / "optimizer.pt")
         torch.save(scheduler.state_dict(), work / "scheduler.pt")
         (work / "state.json").write_text(json.dumps({"step": step, "evaluations": evaluations,
@@ -247,7 +300,8 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
             return
         from .evaluate import evaluate_records
 
-        metrics = evaluate_records(model, tokenizer, test_records, config.eval_max_new_tokens)
+        metrics = evaluate_records(model, tokenizer, test_records, config.eval_max_new_tokens,
+                                   instruction=instruction)
         evaluations.append({"epoch": round(epoch, 3), "step": step, "metrics": metrics})
         log.write(json.dumps({"eval": evaluations[-1]}) + "\n")
         log.flush()
@@ -268,21 +322,17 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
             t0 = time.perf_counter()
             optimizer.zero_grad(set_to_none=True)
             total_loss, total_tokens = 0.0, 0
+            chunk = sorted(chunk, key=lambda j: len(examples[j]))  # similar lengths share a micro-batch
             batches = [chunk[i:i + micro] for i in range(0, len(chunk), micro)]
             label_tokens = sum(sum(1 for t in examples[j].labels if t != -100) for j in chunk) or 1
             for batch in batches:
-                ids, mask, labels = collate([examples[j] for j in batch], pad_id)
+                ids, mask, labels = collate([examples[j] for j in batch], pad_id, PAD_MULTIPLE if device == "cpu" else 8)
                 ids, mask, labels = ids.to(device), mask.to(device), labels.to(device)
                 with torch.autocast(device_type=device, dtype=torch.bfloat16, enabled=use_autocast):
-                    logits = model(input_ids=ids, attention_mask=mask).logits
-                shift_logits = logits[:, :-1, :].float()
-                shift_labels = labels[:, 1:]
-                loss_sum = torch.nn.functional.cross_entropy(shift_logits.reshape(-1, shift_logits.size(-1)),
-                                                             shift_labels.reshape(-1), ignore_index=-100,
-                                                             reduction="sum")
+                    loss_sum, learnt = label_loss(model, ids, mask, labels)
                 (loss_sum / label_tokens).backward()
                 total_loss += float(loss_sum.detach())
-                total_tokens += int((shift_labels != -100).sum())
+                total_tokens += learnt
             torch.nn.utils.clip_grad_norm_([p for p in model.parameters() if p.requires_grad], 1.0)
             optimizer.step()
             scheduler.step()
@@ -312,6 +362,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     log.close()
     adapter = out / "adapter"
     size = _save_adapter_fp16(model, adapter)
+    (adapter / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
     if size > MAX_ADAPTER_BYTES:
         _say(progress, f"warning: the adapter is {size / 1e6:.1f} MB, over the 25 MB the repository ships")
     sps = train_seconds / step if step else 0.0
