@@ -9,7 +9,7 @@ STAMP  := $(VENV)/.installed-$(shell (cat pyproject.toml; echo '$(NODEPS)') | sh
 .PHONY: test conformance bench sysdeps clean help
 
 help:
-	@echo "make conformance  certify a generator on the benchmark tasks (GENERATOR=reference by default; reports in conformance-report/)"
+	@echo "make conformance  certify a generator on the benchmark tasks (GENERATOR=btgenbot2, the embedded model, by default; reports in conformance-report/)"
 	@echo "make test         run the test suite"
 	@echo "make bench        validation and tick throughput beside BT.CPP (and py_trees), simulation speed, model decoding speed"
 
@@ -38,12 +38,15 @@ export PYOPENGL_PLATFORM := osmesa
 test: $(STAMP) sysdeps
 	$(BIN)/python -m pytest -q
 
-# The main job: certify a generator on the benchmark tasks (GENERATOR=retrieval, command:..., openai:MODEL).
-GENERATOR ?= reference
+# The main job: certify a generator on the benchmark tasks; by default the embedded model with the
+# shipped adapter (GENERATOR=reference, retrieval, command:..., openai:MODEL for others). Each of
+# the JOBS workers runs torch on THREADS threads, so that together they do not oversubscribe the cores.
+GENERATOR ?= btgenbot2
 JOBS      ?= 2
+THREADS   ?= 1
 conformance: $(STAMP) sysdeps
-	$(BIN)/python -m pytest conformance/ -q -p no:cacheprovider --generator '$(GENERATOR)' -n $(JOBS) \
-	  --report conformance-report $(CONFORMANCE_ARGS)
+	OMP_NUM_THREADS=$(THREADS) $(BIN)/python -m pytest conformance/ -q -p no:cacheprovider --generator '$(GENERATOR)' \
+	  -n $(JOBS) --report conformance-report $(CONFORMANCE_ARGS)
 
 bench: $(STAMP) sysdeps
 	$(BIN)/python benchmarks/bench_validate.py

@@ -41,6 +41,8 @@ TARGETS = ("q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down
 MAX_ADAPTER_BYTES = 25 * 1024 * 1024
 #: a checkpoint's adapter weights (fp32), named as PEFT loads them
 CHECKPOINT_WEIGHTS = "adapter_model.safetensors"
+#: how an adapter of the embedded model names its base (the hub id of the same weights; never fetched)
+EMBEDDED_NAME = "HuggingFaceTB/SmolLM2-135M-Instruct"
 #: micro-batch widths on a CPU are rounded up to this, so oneDNN's kernels for a width are reused
 PAD_MULTIPLE = 64
 
@@ -139,7 +141,10 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
         model = prepare_model_for_kbit_training(model)
     elif device == "cuda":
         model = model.to("cuda")
-    return model, tokenizer, base
+    from ..model.load import EMBEDDED_ALIASES
+
+    # the card and the adapter's config name the model, not this machine's cache path
+    return model, tokenizer, EMBEDDED_NAME if config.base_model in EMBEDDED_ALIASES else base
 
 
 def _save_adapter_fp16(model, folder: Path) -> int:
@@ -238,6 +243,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     lora = LoraConfig(r=config.r, lora_alpha=config.alpha, lora_dropout=config.dropout,
                       target_modules=list(config.targets), task_type="CAUSAL_LM", bias="none")
     model = get_peft_model(model, lora)
+    model.peft_config["default"].base_model_name_or_path = base
     trainable = sum(p.numel() for p in model.parameters() if p.requires_grad)
     accumulation = max(1, config.effective_batch // config.batch_size)
     per_epoch = max(1, math.ceil(len(examples) / (config.batch_size * accumulation)))
