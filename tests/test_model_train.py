@@ -133,6 +133,9 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
     card = (adapter / "README.md").read_text()
     assert "r=16, alpha=32" in card and "s per step" in card
     assert json.loads((adapter / "btgen.json").read_text())["instruction"] == COMPACT_INSTRUCTION
+    # the config names the model, not this machine's cache path
+    assert json.loads((adapter / "adapter_config.json").read_text())["base_model_name_or_path"] == \
+        "HuggingFaceTB/SmolLM2-135M-Instruct"
     assert latest_checkpoint(out).name == "step-2"
     # a checkpoint is itself a loadable adapter, with the instruction it was trained on
     early = load_model(adapter=str(latest_checkpoint(out)))

@@ -147,7 +147,16 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
     return model, tokenizer, EMBEDDED_NAME if config.base_model in EMBEDDED_ALIASES else base
 
 
-def _save_adapter_fp16(model, folder: Path) -> int:
+def _save_config(model, folder: Path, base: str) -> None:
+    """The adapter's config, naming ``base`` (only in the file: peft looks the live name up on the hub)."""
+    model.peft_config["default"].save_pretrained(str(folder))
+    path = folder / "adapter_config.json"
+    data = json.loads(path.read_text())
+    data["base_model_name_or_path"] = base
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def _save_adapter_fp16(model, folder: Path, base: str) -> int:
     """The adapter weights in fp16 safetensors with their config; returns the file size."""
     import torch
     from peft import get_peft_model_state_dict
@@ -156,7 +165,7 @@ def _save_adapter_fp16(model, folder: Path) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().to("cpu", torch.float16).contiguous() for k, v in get_peft_model_state_dict(model).items()}
     save_file(state, str(folder / "adapter_model.safetensors"), metadata={"format": "pt"})
-    model.peft_config["default"].save_pretrained(str(folder))
+    _save_config(model, folder, base)
     return (folder / "adapter_model.safetensors").stat().st_size
 
 
@@ -243,7 +252,6 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     lora = LoraConfig(r=config.r, lora_alpha=config.alpha, lora_dropout=config.dropout,
                       target_modules=list(config.targets), task_type="CAUSAL_LM", bias="none")
     model = get_peft_model(model, lora)
-    model.peft_config["default"].base_model_name_or_path = base
     trainable = sum(p.numel() for p in model.parameters() if p.requires_grad)
     accumulation = max(1, config.effective_batch // config.batch_size)
     per_epoch = max(1, math.ceil(len(examples) / (config.batch_size * accumulation)))
@@ -289,7 +297,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
 
         save_file({k: v.detach().cpu().contiguous() for k, v in get_peft_model_state_dict(model).items()},
                   str(work / CHECKPOINT_WEIGHTS), metadata={"format": "pt"})
-        model.peft_config["default"].save_pretrained(str(work))
+        _save_config(model, work, base)
         (work / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
         torch.save(optimizer.state_dict(), work / "optimizer.pt")
         torch.save(scheduler.state_dict(), work / "scheduler.pt")
@@ -367,7 +375,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         run_eval(step / per_epoch)
     log.close()
     adapter = out / "adapter"
-    size = _save_adapter_fp16(model, adapter)
+    size = _save_adapter_fp16(model, adapter, base)
     (adapter / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
     if size > MAX_ADAPTER_BYTES:
         _say(progress, f"warning: the adapter is {size / 1e6:.1f} MB, over the 25 MB the repository ships")
