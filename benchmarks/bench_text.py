@@ -28,15 +28,11 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from bench_model import p90  # noqa: E402  (the benchmark beside this one)
 from toolkit.generators.btgenbot2 import model_prompt, shared_decoder  # noqa: E402
 from toolkit.model.server import request_from_prompt  # noqa: E402
 from toolkit.synth.textmetrics import evaluate  # noqa: E402
 from toolkit.train.data import prompt_text, read_jsonl  # noqa: E402
-
-
-def p90(values):
-    ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, int(round(0.9 * (len(ordered) - 1))))]
 
 
 def main(argv=None) -> int:

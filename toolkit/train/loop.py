@@ -147,16 +147,18 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
     return model, tokenizer, EMBEDDED_NAME if config.base_model in EMBEDDED_ALIASES else base
 
 
-def _save_config(model, folder: Path, base: str) -> None:
-    """The adapter's config, naming ``base`` (only in the file: peft looks the live name up on the hub)."""
+def _save_config(model, folder: Path, base: str, instruction: str | None) -> None:
+    """The adapter's config, naming ``base`` (only in the file: peft looks the live name up on the hub),
+    and ``btgen.json`` with the instruction it is trained on."""
     model.peft_config["default"].save_pretrained(str(folder))
     path = folder / "adapter_config.json"
     data = json.loads(path.read_text())
     data["base_model_name_or_path"] = base
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    (folder / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
 
 
-def _save_adapter_fp16(model, folder: Path, base: str) -> int:
+def _save_adapter_fp16(model, folder: Path, base: str, instruction: str | None) -> int:
     """The adapter weights in fp16 safetensors with their config; returns the file size."""
     import torch
     from peft import get_peft_model_state_dict
@@ -165,7 +167,7 @@ def _save_adapter_fp16(model, folder: Path, base: str) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().to("cpu", torch.float16).contiguous() for k, v in get_peft_model_state_dict(model).items()}
     save_file(state, str(folder / "adapter_model.safetensors"), metadata={"format": "pt"})
-    _save_config(model, folder, base)
+    _save_config(model, folder, base, instruction)
     return (folder / "adapter_model.safetensors").stat().st_size
 
 
@@ -297,8 +299,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
 
         save_file({k: v.detach().cpu().contiguous() for k, v in get_peft_model_state_dict(model).items()},
                   str(work / CHECKPOINT_WEIGHTS), metadata={"format": "pt"})
-        _save_config(model, work, base)
-        (work / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
+        _save_config(model, work, base, instruction)
         torch.save(optimizer.state_dict(), work / "optimizer.pt")
         torch.save(scheduler.state_dict(), work / "scheduler.pt")
         (work / "state.json").write_text(json.dumps({"step": step, "evaluations": evaluations,
@@ -375,8 +376,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         run_eval(step / per_epoch)
     log.close()
     adapter = out / "adapter"
-    size = _save_adapter_fp16(model, adapter, base)
-    (adapter / "btgen.json").write_text(json.dumps({"instruction": instruction}, indent=2) + "\n")
+    size = _save_adapter_fp16(model, adapter, base, instruction)
     if size > MAX_ADAPTER_BYTES:
         _say(progress, f"warning: the adapter is {size / 1e6:.1f} MB, over the 25 MB the repository ships")
     sps = train_seconds / step if step else 0.0
