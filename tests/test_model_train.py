@@ -151,6 +151,23 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
         train(TrainConfig(data=str(dataset / "train.jsonl"), out=str(out), resume=False))
     assert caught.value.diagnostics[0].code == "L005"
 
+    import torch
+
+    # a second stage starts from the adapter's weights: with lr 0 it ends with them unchanged
+    stage = tmp_path / "stage2"
+    assert main(["train", str(dataset / "train.jsonl"), "--out", str(stage), "--batch-size", "1",
+                 "--effective-batch", "2", "--eval-samples", "0", "--max-steps", "1", "--lr", "0",
+                 "--init-adapter", str(adapter)]) == 0
+    assert f"starting from the weights of {adapter}" in capsys.readouterr().err
+    with safe_open(str(weights), "pt") as first, \
+            safe_open(str(stage / "adapter" / "adapter_model.safetensors"), "pt") as second:
+        assert sorted(first.keys()) == sorted(second.keys())
+        assert all(torch.equal(first.get_tensor(k), second.get_tensor(k)) for k in first.keys())
+    with pytest.raises(BtgenError) as caught:
+        train(TrainConfig(data=str(dataset / "train.jsonl"), out=str(tmp_path / "stage3"), r=8,
+                          init_adapter=str(adapter), max_steps=1, eval_samples=0))
+    assert caught.value.diagnostics[0].code == "L005" and "r=16" in caught.value.diagnostics[0].message
+
     loaded = load_model(adapter=str(adapter))  # the trained adapter loads and merges
     assert loaded.adapter == str(adapter) and "adapter" in loaded.describe()
     assert loaded.instruction == COMPACT_INSTRUCTION  # so btgenbot2 prompts it with what it learnt

@@ -18,7 +18,7 @@ import sys
 from ..errors import BtgenError
 
 COMMANDS = ("validate", "palette", "xsd", "migrate", "tick", "run", "task", "compare", "generate", "fuzz",
-            "synth", "eval_text", "serve", "train")
+            "synth", "mix", "eval_text", "serve", "train")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -62,6 +62,8 @@ def register(subparsers) -> None:
     parser.add_argument("--no-resume", dest="resume", action="store_false",
                         help="refuse to continue a run folder that holds checkpoints")
     parser.add_argument("--seed", type=int, default=0, help="data order and initialization seed (default 0)")
+    parser.add_argument("--init-adapter", metavar="ADAPTER",
+                        help="start a new run from this adapter's weights (e.g. a second stage on `btgen mix` data)")
     parser.add_argument("--threads", type=int, help="torch CPU threads (default: torch's choice)")
     parser.set_defaults(func=run)
 
@@ -76,7 +78,7 @@ def run(args) -> int:
                          max_length=args.max_length, max_steps=args.max_steps, limit=args.limit,
                          save_steps=args.save_steps, eval_samples=args.eval_samples,
                          eval_max_new_tokens=args.eval_max_new_tokens, precision=args.precision, qlora=args.qlora,
-                         instruction=args.instruction,
+                         instruction=args.instruction, init_adapter=args.init_adapter,
                          seed=args.seed, resume=args.resume, threads=args.threads)
     result = train(config)
     print(result.adapter)

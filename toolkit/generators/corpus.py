@@ -273,7 +273,6 @@ def nearest_examples(description: str, actions: Sequence, palette=None, k: int =
     """The ``k`` nearest corpus examples as ``{"input", "output"}``, preferring examples whose nodes
     all belong to ``palette`` (a :class:`~toolkit.palette.Palette` or a name: the same robot).
     ``corpus`` defaults to :func:`shot_corpus`, the training split."""
-    examples = load_corpus(corpus if corpus is not None else shot_corpus())
     names = [a.name if hasattr(a, "name") else str(a) for a in actions]
     if isinstance(palette, str):
         from ..palette import find_palette
@@ -282,8 +281,23 @@ def nearest_examples(description: str, actions: Sequence, palette=None, k: int =
             palette = find_palette(palette)
         except BtgenError:
             palette = None
-    if palette is not None:
-        same = [e for e in examples if e.actions and all(palette.get(a) is not None for a in e.actions)]
-        examples = same or examples
-    chosen = [examples[i] for _, i in rank(description, names, examples)[:k]]
+    examples, index = _candidates(corpus if corpus is not None else shot_corpus(), palette)
+    chosen = [examples[i] for _, i in rank(description, names, examples, index=index)[:k]]
     return [{"input": example_input(e, palette), "output": e.output} for e in chosen]
+
+
+_CANDIDATES: dict[tuple, tuple[list[Example], TfIdf]] = {}
+
+
+def _candidates(corpus: str | Path, palette) -> tuple[list[Example], TfIdf]:
+    """The examples one-shot prompts choose from for ``palette`` and their TF-IDF index, built once
+    per corpus and palette (over the 4,940-record training split an index takes about a second)."""
+    path = str(Path(corpus).resolve())
+    key = (path, None if palette is None else (palette.name, tuple(sorted(palette.nodes))))
+    if key not in _CANDIDATES:
+        examples = load_corpus(path)
+        if palette is not None:
+            same = [e for e in examples if e.actions and all(palette.get(a) is not None for a in e.actions)]
+            examples = same or examples
+        _CANDIDATES[key] = (examples, TfIdf([e.text for e in examples]))
+    return _CANDIDATES[key]

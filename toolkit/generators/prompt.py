@@ -157,25 +157,38 @@ def parse_alpaca_input(text: str) -> tuple[str, list[str]]:
     return " ".join(text[:match.start()].split()), names
 
 
+def layout_prompt(instruction: str, input_text: str, examples: Sequence[dict] = ()) -> str:
+    """The prompt's blocks around an Alpaca ``input`` (which may already carry a repair's
+    ``### Current tree:`` and ``### Failure:`` blocks): the one layout inference and training share."""
+    blocks = ["### Instruction:\n" + instruction.strip()] if instruction.strip() else []
+    for example in examples:
+        blocks.append("### Example input:\n" + example["input"].strip())
+        blocks.append("### Example output:\n" + example["output"].strip())
+    blocks.append("### Input:\n" + input_text.strip())
+    blocks.append("### Response:\n")
+    return "\n\n".join(blocks)
+
+
+def repair_input(task_input: str, tree: str | None, failure: dict | None) -> str:
+    """A repair request's ``input``: the task's Alpaca input, then the current tree and the failure record."""
+    return "\n\n".join([task_input.strip(),
+                        "### Current tree:\n" + (tree or "").strip(),
+                        "### Failure:\n" + json.dumps(failure or {}, ensure_ascii=False, default=str)])
+
+
 def render_prompt(request, instruction: str | None = None) -> str:
     """The exact text a model sees for ``request`` (a :class:`GenerationRequest`).
 
     ``instruction`` replaces :data:`INSTRUCTION` for generate requests (a model trained with another
     instruction, e.g. :data:`COMPACT_INSTRUCTION`, is prompted with the one it learnt).
     """
-    repair = request.kind == "repair"
-    blocks = ["### Instruction:\n" + (REPAIR_INSTRUCTION if repair else instruction or INSTRUCTION)]
-    for example in request.examples:
-        blocks.append("### Example input:\n" + example["input"].strip())
-        blocks.append("### Example output:\n" + example["output"].strip())
-    blocks.append("### Input:\n" + alpaca_input(request.description, request.actions))
-    if repair:
-        blocks.append("### Current tree:\n" + (request.tree or "").strip())
-        blocks.append("### Failure:\n" + json.dumps(request.failure or {}, ensure_ascii=False, default=str))
+    if request.kind == "repair":
+        return layout_prompt(REPAIR_INSTRUCTION, repair_input(alpaca_input(request.description, request.actions),
+                                                              request.tree, request.failure), request.examples)
+    text = alpaca_input(request.description, request.actions)
     feedback = getattr(request, "feedback", None)
-    if feedback and not repair:
-        blocks.append("### Rejected answer:\n" + str(feedback.get("tree") or "(no tree found)").strip())
+    if feedback:
         problems = list(feedback.get("errors") or []) or [str(feedback.get("error") or "no valid tree")]
-        blocks.append(FEEDBACK_INSTRUCTION + "\n" + "\n".join(f"- {p}" for p in problems))
-    blocks.append("### Response:\n")
-    return "\n\n".join(blocks)
+        text += ("\n\n### Rejected answer:\n" + str(feedback.get("tree") or "(no tree found)").strip()
+                 + "\n\n" + FEEDBACK_INSTRUCTION + "\n" + "\n".join(f"- {p}" for p in problems))
+    return layout_prompt(instruction or INSTRUCTION, text, request.examples)

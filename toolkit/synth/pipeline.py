@@ -112,21 +112,29 @@ def real_skills(palette_name: str) -> set[str]:
     return set(build_registry(None).names())
 
 
+def leaf_skills(palette: Palette, skill) -> "SkillRegistry":
+    """A registry giving every action and condition of ``palette`` the skill class ``skill``."""
+    from ..execute.skills import SkillRegistry
+
+    skills = SkillRegistry()
+    for name, model in sorted(palette.nodes.items()):
+        if not model.builtin and model.kind in ("action", "condition"):
+            skills.register(name, skill)
+    return skills
+
+
 def executes(doc: Document, palette: Palette, max_ticks: int = 400) -> bool:
     """The executor builds the tree and ticks it to the end with leaves that succeed."""
     from ..execute.build import build_tree
     from ..execute.errors import ExecutionError
-    from ..execute.skills import Skill, SkillRegistry
+    from ..execute.skills import Skill
     from ..execute.status import RUNNING, SUCCESS
 
     class Succeed(Skill):
         def on_start(self, node):
             return SUCCESS
 
-    skills = SkillRegistry()
-    for name, model in sorted(palette.nodes.items()):
-        if not model.builtin and model.kind in ("action", "condition"):
-            skills.register(name, Succeed)
+    skills = leaf_skills(palette, Succeed)
     try:
         tree = build_tree(doc, palette, skills=skills)
         for _ in range(max_ticks):

@@ -1,8 +1,9 @@
 """Alpaca JSONL records -> token ids and labels, with the loss on the completion only.
 
 A record's prompt is laid out exactly as :func:`toolkit.generators.prompt.render_prompt` lays out a
-zero-shot request (``### Instruction:``, ``### Input:``, ``### Response:``), so the model is trained
-on the text it sees at inference; prompt and answer go through the model's chat template as one
+request (``### Instruction:``, any ``### Example input/output:`` pairs, ``### Input:``, ``### Response:``;
+both call :func:`~toolkit.generators.prompt.layout_prompt`), so the model is trained on the text it
+sees at inference, zero-shot, one-shot or repair (``btgen mix`` writes the latter two); prompt and answer go through the model's chat template as one
 user and one assistant message. Labels are ``-100`` on every prompt token: only the answer (and
 the template's end-of-turn token after it) is learnt.
 """
@@ -37,6 +38,12 @@ def read_jsonl(path: str | Path, limit: int | None = None) -> list[dict]:
                     or not record.get("output"):
                 raise BtgenError(error("L004", "a record needs string fields instruction, input and a non-empty "
                                                "output", file=str(path), line=number))
+            examples = record.get("examples", [])
+            if not isinstance(examples, list) or any(
+                    not isinstance(e, dict) or not all(isinstance(e.get(k), str) for k in ("input", "output"))
+                    for e in examples):
+                raise BtgenError(error("L004", "examples must be a list of {input, output} strings",
+                                       file=str(path), line=number))
             records.append(record)
             if limit is not None and len(records) >= limit:
                 break
@@ -49,16 +56,17 @@ def prompt_text(record: dict, instruction: str | None = None) -> str:
     """The user message for a record: the inference prompt's layout.
 
     ``instruction`` replaces the record's own (``btgen train --instruction compact`` trains every
-    record with :data:`~toolkit.generators.prompt.COMPACT_INSTRUCTION`).
+    generate record with :data:`~toolkit.generators.prompt.COMPACT_INSTRUCTION`); a repair record
+    (``"kind": "repair"``) keeps the repair instruction, as the generator prompts repairs with it. A
+    record's optional ``examples`` (``[{"input", "output"}]``) are its worked examples, laid out as
+    ``--shots`` lays them out.
     """
-    blocks = []
-    text = instruction if instruction is not None else record.get("instruction", "")
-    if text.strip():
-        blocks.append("### Instruction:\n" + text.strip())
-    if record.get("input", "").strip():
-        blocks.append("### Input:\n" + record["input"].strip())
-    blocks.append("### Response:\n")
-    return "\n\n".join(blocks)
+    from ..generators.prompt import layout_prompt
+
+    text = record.get("instruction", "")
+    if instruction is not None and record.get("kind", "generate") != "repair":
+        text = instruction
+    return layout_prompt(text, record.get("input", ""), record.get("examples") or ())
 
 
 @dataclass

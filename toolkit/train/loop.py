@@ -75,6 +75,8 @@ class TrainConfig:
     resume: bool = True
     threads: int | None = None
     instruction: str = "compact"  # compact | dataset (each record's own instruction)
+    #: start a new run from this adapter's weights (a curriculum stage, e.g. on `btgen mix` data)
+    init_adapter: str | None = None
 
 
 @dataclass
@@ -145,6 +147,50 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
 
     # the card and the adapter's config name the model, not this machine's cache path
     return model, tokenizer, EMBEDDED_NAME if config.base_model in EMBEDDED_ALIASES else base
+
+
+def _checkpoint_on_sigterm():
+    """Make SIGTERM stop training like Ctrl-C (a checkpoint, then exit): a run started in the
+    background (``nohup btgen train ... &``) ignores SIGINT, and ``kill`` sends SIGTERM. Returns the
+    function that puts the previous handler back (a no-op outside the main thread)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    return lambda: signal.signal(signal.SIGTERM, previous)
+
+
+def init_adapter_weights(model, config: TrainConfig, load_file, set_state) -> Path:
+    """Load ``config.init_adapter``'s LoRA weights into ``model``; the adapter must have the run's
+    rank and target modules (L005 otherwise), and a folder or its ``adapter_model.safetensors``."""
+    folder = Path(config.init_adapter).expanduser()
+    weights = folder / CHECKPOINT_WEIGHTS if folder.is_dir() else folder
+    if not weights.is_file():
+        raise BtgenError(error("L005", f"--init-adapter {folder}: no {CHECKPOINT_WEIGHTS} there",
+                               hint="give an adapter folder (a run's adapter/ or checkpoints/step-N)"))
+    settings_file = weights.with_name("adapter_config.json")
+    if settings_file.is_file():
+        settings = json.loads(settings_file.read_text())
+        wanted = {"r": config.r, "target_modules": sorted(config.targets)}
+        found = {"r": settings.get("r"), "target_modules": sorted(settings.get("target_modules") or [])}
+        if found != wanted:
+            raise BtgenError(error("L005", f"--init-adapter {folder} has r={found['r']} on "
+                                           f"{','.join(found['target_modules'])}; this run has r={config.r} on "
+                                           f"{','.join(wanted['target_modules'])}",
+                                   hint="pass the adapter's --r and --targets"))
+    state = load_file(str(weights))
+    result = set_state(model, state)
+    missing = [k for k in getattr(result, "unexpected_keys", []) or [] if "lora_" in k]
+    if missing:
+        raise BtgenError(error("L005", f"--init-adapter {folder}: {len(missing)} weights match no layer of "
+                                       f"the base model (e.g. {missing[0]})", hint="train on the adapter's base model"))
+    return folder
 
 
 def _save_config(model, folder: Path, base: str, instruction: str | None) -> None:
@@ -260,6 +306,8 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     total_steps = max(1, math.ceil(per_epoch * config.epochs))
     if config.max_steps is not None:
         total_steps = min(total_steps, int(config.max_steps))
+    if checkpoint is None and config.init_adapter:
+        _say(progress, f"starting from the weights of {init_adapter_weights(model, config, load_file, set_peft_model_state_dict)}")
     optimizer = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=config.lr,
                                   weight_decay=0.0)
     scheduler = get_linear_schedule_with_warmup(optimizer, int(round(config.warmup * total_steps)), total_steps)
@@ -327,6 +375,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
 
     model.train()
     session_start, session_steps = time.perf_counter(), 0
+    stop_on_term = _checkpoint_on_sigterm()
     try:
         while step < total_steps:
             epoch, offset = divmod(step, per_epoch)
@@ -372,6 +421,8 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         log.close()
         _say(progress, f"interrupted: checkpoint step-{step} saved; run the same command to resume")
         raise
+    finally:
+        stop_on_term()
     if step % per_epoch != 0 and not evaluations:
         run_eval(step / per_epoch)
     log.close()

@@ -167,6 +167,14 @@ def _find_parent(document: Document, target: Node) -> tuple[Node | None, int]:
     return None, -1
 
 
+def failure_record(node: TreeNode, tree) -> dict[str, Any]:
+    """What a repair request's ``### Failure:`` block says about ``node``'s failure in ``tree``."""
+    return {"path": node.path, "node": node.registration_id, "name": node.name,
+            "ancestors": ancestor_paths(node), "ports": resolved_ports(node),
+            "blackboard": node.blackboard.snapshot(), "reason": getattr(node, "failure_reason", None),
+            "tick": tree.tick_count, "time_ms": tree.clock.now_ms()}
+
+
 def replacement_of(answer_xml: str) -> tuple[Document, Node]:
     """The repair answer's document and the single subtree its main tree holds."""
     document = parse_document(answer_xml)
@@ -262,10 +270,7 @@ class RuntimeValidator:
         return new.execute_tick()
 
     def failure_record(self, node: TreeNode) -> dict[str, Any]:
-        return {"path": node.path, "node": node.registration_id, "name": node.name,
-                "ancestors": ancestor_paths(node), "ports": resolved_ports(node),
-                "blackboard": node.blackboard.snapshot(), "reason": getattr(node, "failure_reason", None),
-                "tick": self.tree.tick_count, "time_ms": self.tree.clock.now_ms()}
+        return failure_record(node, self.tree)
 
     def _regenerate(self, node: TreeNode, element: Node, repair: Repair) -> TreeNode | None:
         from dataclasses import replace

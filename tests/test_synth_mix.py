@@ -1,0 +1,109 @@
+"""`btgen mix`: one-shot and repair records whose prompts are exactly what inference sends."""
+
+from __future__ import annotations
+
+import json
+import random
+
+import pytest
+
+from toolkit.cli import main
+from toolkit.errors import BtgenError
+from toolkit.generators.base import GenerationRequest, action_specs
+from toolkit.generators.prompt import COMPACT_INSTRUCTION, REPAIR_INSTRUCTION, alpaca_input, render_prompt
+from toolkit.synth.mix import build_mix, one_shot_record, repair_record
+from toolkit.synth.pipeline import shipped_palette
+from toolkit.train.data import prompt_text
+from toolkit.verify.runtime import replacement_of
+from toolkit.verify.validator import ValidationOptions, validate_text
+
+PALETTE = shipped_palette("mobile_base", "warehouse")[0]
+
+
+def doc(body: str) -> str:
+    return f'<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    {body}\n  </BehaviorTree>\n</root>\n'
+
+
+def record(description: str, body: str, names=("MoveTo", "IsBatteryLow", "GoToDock"), ident="r0") -> dict:
+    specs = action_specs(PALETTE, names)
+    return {"instruction": "Write the tree.", "input": alpaca_input(description, specs), "output": doc(body),
+            "id": ident, "source": "grammar", "family": "f-" + ident, "palette": "mobile_base",
+            "world": "warehouse"}
+
+
+def request_for(rec: dict, **changes) -> GenerationRequest:
+    names = ("MoveTo", "IsBatteryLow", "GoToDock")
+    description = rec["input"].split("\n\nActions:")[0]
+    return GenerationRequest(description=description, actions=action_specs(PALETTE, names), **changes)
+
+
+SEQUENCE = '<Sequence>\n      <MoveTo location="dock"/>\n      <MoveTo location="packing"/>\n    </Sequence>'
+
+
+def test_repair_record_is_the_runtime_validators_request_and_retries_the_leaf():
+    rec = record("Drive to the dock, then to packing.", SEQUENCE)
+    new = repair_record(rec, PALETTE, random.Random(0))
+    assert new is not None and new["kind"] == "repair" and new["derived_from"] == "r0"
+    failure = json.loads(new["input"].split("### Failure:\n")[1])
+    assert failure["node"] == "MoveTo" and failure["path"].startswith("MainTree/Sequence/MoveTo")
+    assert failure["ancestors"] == ["MainTree/Sequence"] and failure["reason"]  # the simulator's words
+    # the prompt a model is trained on is the one the runtime validator renders for that failure
+    request = request_for(rec, kind="repair", tree=rec["output"], failure=failure)
+    assert prompt_text(new) == render_prompt(request)
+    assert prompt_text(new, COMPACT_INSTRUCTION).startswith("### Instruction:\n" + REPAIR_INSTRUCTION)
+    # the answer is a valid repair document retrying the failing leaf
+    _, subtree = replacement_of(new["output"])
+    assert subtree.type_id == "RetryUntilSuccessful" and subtree.attributes["num_attempts"] == "3"
+    assert subtree.children[0].attributes["location"] == failure["ports"]["location"]
+    report = validate_text(new["output"], PALETTE, options=ValidationOptions(actions={"MoveTo"}))
+    assert report.valid, report.errors
+
+
+def test_a_leaf_whose_failure_is_absorbed_is_never_chosen():
+    guarded = ('<Fallback>\n      <IsBatteryLow/>\n      <RetryUntilSuccessful num_attempts="2">\n'
+               '        <GoToDock/>\n      </RetryUntilSuccessful>\n    </Fallback>')
+    rec = record("Unless the battery is low, go to the dock, trying twice.", guarded)
+    assert all(repair_record(rec, PALETTE, random.Random(seed)) is None for seed in range(5))
+
+
+def test_one_shot_record_takes_the_nearest_other_tree(tmp_path):
+    near = record("Drive to the dock, then to packing.", SEQUENCE, ident="a")
+    same_tree = record("Go to the dock and after that to packing.", SEQUENCE, ident="b")
+    other = record("Drive to shelf A.", '<MoveTo location="shelf_a"/>', ident="c")
+    train = tmp_path / "train.jsonl"
+    train.write_text("".join(json.dumps(r) + "\n" for r in (near, same_tree, other)))
+    new = one_shot_record(near, train)
+    assert new["kind"] == "one-shot" and new["examples"][0]["output"].strip() == other["output"].strip()
+    expected = render_prompt(request_for(near, examples=new["examples"]), instruction="Write the tree.")
+    assert prompt_text(new) == expected
+
+
+def test_build_mix_is_deterministic_and_appends(tmp_path):
+    places = ["dock", "packing", "shelf_a", "shelf_b", "staging"]
+    records = [record(f"Drive to {a}, then to {b}.",
+                      f'<Sequence>\n      <MoveTo location="{a}"/>\n      <MoveTo location="{b}"/>\n    </Sequence>',
+                      ident=f"{a}-{b}")
+               for a in places for b in places if a != b]
+    train = tmp_path / "train.jsonl"
+    train.write_text("".join(json.dumps(r) + "\n" for r in records))
+    first = build_mix(train, repairs=5, one_shot=4, seed=3)
+    again = build_mix(train, repairs=5, one_shot=4, seed=3)
+    assert first == again and first[:len(records)] == records
+    kinds = [r.get("kind") for r in first[len(records):]]
+    assert kinds == ["one-shot"] * 4 + ["repair"] * 5
+    assert build_mix(train, repairs=5, one_shot=4, seed=4) != first
+
+
+def test_mix_command_writes_the_file_and_reports_user_errors(tmp_path, capsys):
+    train = tmp_path / "train.jsonl"
+    train.write_text(json.dumps(record("Drive to the dock, then to packing.", SEQUENCE)) + "\n")
+    out = tmp_path / "mix" / "mix.jsonl"
+    assert main(["mix", str(train), "--out", str(out), "--one-shot", "0", "--repairs", "1"]) == 0
+    lines = out.read_text().splitlines()
+    assert len(lines) == 2 and json.loads(lines[1])["kind"] == "repair"
+    assert "repair: 1 records" in capsys.readouterr().err
+    assert main(["mix", str(tmp_path / "missing.jsonl"), "--out", str(out)]) == 2
+    assert "L004" in capsys.readouterr().err
+    with pytest.raises(BtgenError) as caught:
+        build_mix(train, repairs=-1, one_shot=0)
+    assert caught.value.diagnostics[0].code == "U001"
