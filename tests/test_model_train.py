@@ -185,3 +185,21 @@ def test_model_prompt_swaps_in_the_adapters_instruction():
     assert swapped == request.prompt.replace(STANDARD, COMPACT_INSTRUCTION, 1) and STANDARD not in swapped
     repair = type(request)(kind="repair", description="x", actions=request.actions, tree="<root/>", failure={})
     assert model_prompt(repair, COMPACT_INSTRUCTION) == repair.rendered_prompt()
+
+
+def test_sigterm_stops_training_like_ctrl_c():
+    """Regression: a run started with `nohup btgen train ... &` ignores SIGINT, and `kill` (SIGTERM)
+    ended it without a checkpoint. While training, SIGTERM raises KeyboardInterrupt (which saves one)."""
+    import os
+    import signal
+
+    from toolkit.train.loop import _checkpoint_on_sigterm
+
+    before = signal.getsignal(signal.SIGTERM)
+    restore = _checkpoint_on_sigterm()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGTERM)
+    finally:
+        restore()
+    assert signal.getsignal(signal.SIGTERM) is before
