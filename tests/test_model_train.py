@@ -159,6 +159,7 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
                  "--effective-batch", "2", "--eval-samples", "0", "--max-steps", "1", "--lr", "0",
                  "--init-adapter", str(adapter)]) == 0
     assert f"starting from the weights of {adapter}" in capsys.readouterr().err
+    assert f"| started from | the adapter `{adapter}`" in (stage / "adapter" / "README.md").read_text()
     with safe_open(str(weights), "pt") as first, \
             safe_open(str(stage / "adapter" / "adapter_model.safetensors"), "pt") as second:
         assert sorted(first.keys()) == sorted(second.keys())

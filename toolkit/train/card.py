@@ -16,6 +16,7 @@ def write_card(folder: Path, summary: dict) -> Path:
         "| | |",
         "| --- | --- |",
         f"| base model | {summary['base']} |",
+        *([f"| started from | the adapter `{cfg['init_adapter']}` (`--init-adapter`) |"] if cfg.get("init_adapter") else []),
         f"| training data | `{cfg['data']}` ({summary['train_examples']} examples, {summary['dropped']} left out "
         f"as longer than {summary['max_length']} tokens) |",
         f"| test data | `{cfg.get('test') or '-'}` |",

@@ -166,7 +166,7 @@ def _checkpoint_on_sigterm():
     return lambda: signal.signal(signal.SIGTERM, previous)
 
 
-def init_adapter_weights(model, config: TrainConfig, load_file, set_state) -> Path:
+def init_adapter_weights(model, config: TrainConfig) -> Path:
     """Load ``config.init_adapter``'s LoRA weights into ``model``; the adapter must have the run's
     rank and target modules (L005 otherwise), and a folder or its ``adapter_model.safetensors``."""
     folder = Path(config.init_adapter).expanduser()
@@ -184,12 +184,14 @@ def init_adapter_weights(model, config: TrainConfig, load_file, set_state) -> Pa
                                            f"{','.join(found['target_modules'])}; this run has r={config.r} on "
                                            f"{','.join(wanted['target_modules'])}",
                                    hint="pass the adapter's --r and --targets"))
-    state = load_file(str(weights))
-    result = set_state(model, state)
-    missing = [k for k in getattr(result, "unexpected_keys", []) or [] if "lora_" in k]
-    if missing:
-        raise BtgenError(error("L005", f"--init-adapter {folder}: {len(missing)} weights match no layer of "
-                                       f"the base model (e.g. {missing[0]})", hint="train on the adapter's base model"))
+    from peft import set_peft_model_state_dict
+    from safetensors.torch import load_file
+
+    result = set_peft_model_state_dict(model, load_file(str(weights)))
+    unmatched = [k for k in getattr(result, "unexpected_keys", []) or [] if "lora_" in k]
+    if unmatched:
+        raise BtgenError(error("L005", f"--init-adapter {folder}: {len(unmatched)} weights match no layer of "
+                                       f"the base model (e.g. {unmatched[0]})", hint="train on the adapter's base model"))
     return folder
 
 
@@ -307,7 +309,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     if config.max_steps is not None:
         total_steps = min(total_steps, int(config.max_steps))
     if checkpoint is None and config.init_adapter:
-        _say(progress, f"starting from the weights of {init_adapter_weights(model, config, load_file, set_peft_model_state_dict)}")
+        _say(progress, f"starting from the weights of {init_adapter_weights(model, config)}")
     optimizer = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=config.lr,
                                   weight_decay=0.0)
     scheduler = get_linear_schedule_with_warmup(optimizer, int(round(config.warmup * total_steps)), total_steps)
