@@ -25,6 +25,10 @@ from toolkit.sim.task import load_task
 from toolkit.sim.world import load_world
 from toolkit.verify.validator import ValidationOptions, validate_text
 
+#: generation time budget: generous, so that a loaded machine (CI beside a training run) slows these
+#: tests down instead of failing them (R003, a regression seen in CI)
+BUDGET = 600
+
 
 def bound(task):
     return find_palette(task.palette).bind(load_world(task.world).bindings())
@@ -89,7 +93,7 @@ def test_registry_lists_btgenbot2_and_checks_options():
 
 def test_constrained_batch_of_two_validates(generator):
     task = load_task("nav-medium-03")
-    request = request_for_task(task, n=2, seed=3)
+    request = request_for_task(task, n=2, seed=3, time_budget_s=BUDGET)
     result = generator.generate(request)
     assert result.error is None and len(result.candidates) == 2
     options = ValidationOptions(actions=frozenset(request.action_names))
@@ -109,7 +113,7 @@ def test_repair_answers_in_the_repair_form(generator):
     request = GenerationRequest(kind="repair", task_id=task.id, description=task.description,
                                 actions=base.actions, tree=task.reference_path().read_text(),
                                 failure={"node": "MainTree/Sequence/MoveTo", "status": "FAILURE"},
-                                time_budget_s=120)
+                                time_budget_s=BUDGET)
     result = generator.repair(request)
     text = result.candidates[0].text
     assert '<BehaviorTree ID="Repair">' in text
@@ -119,7 +123,7 @@ def test_repair_answers_in_the_repair_form(generator):
 
 def test_unconstrained_decoding_runs(generator):
     free = get_generator("btgenbot2", constrained="false", max_new_tokens="32")
-    request = request_for_task(load_task("nav-easy-01"))
+    request = request_for_task(load_task("nav-easy-01"), time_budget_s=BUDGET)
     result = free.generate(request)
     assert len(result.candidates) == 1 and result.candidates[0].completion_tokens <= 32
     assert free.model_info["constrained"] is False
@@ -127,7 +131,8 @@ def test_unconstrained_decoding_runs(generator):
 
 def test_cli_generates_from_a_description(capsys, generator):
     code = main(["generate", "Drive to the packing station, then come back to the dock", "--palette", "mobile_base",
-                 "--world", "warehouse", "--actions", "MoveTo,IsBatteryLow", "-O", "max_new_tokens=64"])
+                 "--world", "warehouse", "--actions", "MoveTo,IsBatteryLow", "-O", "max_new_tokens=64",
+                 "--time-budget", str(BUDGET)])
     out, err = capsys.readouterr()
     assert code == 0, err
     assert out.lstrip().startswith('<root BTCPP_format="4">') and out.rstrip().endswith("</root>")

@@ -44,7 +44,7 @@ def url(server, path: str) -> str:
 
 
 def test_openai_generator_round_trip(server, palette):
-    request = request_for_task(load_task(TASK), time_budget_s=120)
+    request = request_for_task(load_task(TASK), time_budget_s=600)
     client = get_generator("openai:btgenbot2", base_url=url(server, "/v1"))
     result = client.generate(request)
     assert result.error is None, result.error
@@ -69,7 +69,7 @@ def test_models_endpoint_and_errors(server):
 
 
 def test_request_from_prompt_recovers_the_actions(palette):
-    request = request_for_task(load_task(TASK))
+    request = request_for_task(load_task(TASK), time_budget_s=600)
     with_palette = request_from_prompt(request.prompt, palette)
     assert with_palette.action_names == request.action_names
     assert [p.to_json() for a in with_palette.actions for p in a.ports] == \
@@ -85,7 +85,7 @@ def test_request_from_prompt_recovers_the_actions(palette):
 
 
 def test_max_tokens_shortens_the_answer(server):
-    request = request_for_task(load_task(TASK), time_budget_s=120)
+    request = request_for_task(load_task(TASK), time_budget_s=600)
     sizes = {}
     for limit in (None, 40):
         body = {"messages": [{"role": "user", "content": request.prompt}]}
