@@ -63,9 +63,9 @@ def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
     from ..execute.build import build_tree
     from ..execute.errors import ExecutionError
     from ..execute.skills import Skill
-    from ..execute.status import FAILURE, RUNNING, SUCCESS
+    from ..execute.status import FAILURE, SUCCESS
     from ..verify.runtime import escapes, failure_record
-    from .pipeline import leaf_skills
+    from .pipeline import leaf_skills, tick_to_end
 
     document = parse_document(record["output"])
     chosen: dict = {}
@@ -105,10 +105,7 @@ def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
 
         tree.failure_interceptor = intercept
         try:
-            for _ in range(400):
-                if tree.tick_once() is not RUNNING:
-                    break
-                tree.advance(100)
+            tick_to_end(tree)
         except ExecutionError:
             continue
         if not captured:

@@ -128,7 +128,7 @@ def executes(doc: Document, palette: Palette, max_ticks: int = 400) -> bool:
     from ..execute.build import build_tree
     from ..execute.errors import ExecutionError
     from ..execute.skills import Skill
-    from ..execute.status import RUNNING, SUCCESS
+    from ..execute.status import SUCCESS
 
     class Succeed(Skill):
         def on_start(self, node):
@@ -136,13 +136,20 @@ def executes(doc: Document, palette: Palette, max_ticks: int = 400) -> bool:
 
     skills = leaf_skills(palette, Succeed)
     try:
-        tree = build_tree(doc, palette, skills=skills)
-        for _ in range(max_ticks):
-            if tree.tick_once() is not RUNNING:
-                return True
-            tree.advance(100)
+        return tick_to_end(build_tree(doc, palette, skills=skills), max_ticks)
     except ExecutionError:
         return False
+
+
+def tick_to_end(tree, max_ticks: int = 400, step_ms: int = 100) -> bool:
+    """Tick ``tree`` until its root stops RUNNING (True) or ``max_ticks`` run out (False), the
+    clock advancing ``step_ms`` between ticks; the executor's errors propagate."""
+    from ..execute.status import RUNNING
+
+    for _ in range(max_ticks):
+        if tree.tick_once() is not RUNNING:
+            return True
+        tree.advance(step_ms)
     return False
 
 

@@ -269,9 +269,6 @@ class RuntimeValidator:
         node.repaired = True
         return new.execute_tick()
 
-    def failure_record(self, node: TreeNode) -> dict[str, Any]:
-        return failure_record(node, self.tree)
-
     def _regenerate(self, node: TreeNode, element: Node, repair: Repair) -> TreeNode | None:
         from dataclasses import replace
 
@@ -281,7 +278,7 @@ class RuntimeValidator:
         from .validator import ValidationOptions, validate_text
 
         current = serialize(self.document)
-        request = replace(self.request, kind="repair", failure=self.failure_record(node), tree=current,
+        request = replace(self.request, kind="repair", failure=failure_record(node, self.tree), tree=current,
                           seed=self.seed + len(self.repairs), prompt=None)
         request.prompt = request.rendered_prompt()
         started = time.perf_counter()
