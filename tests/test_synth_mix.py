@@ -11,9 +11,11 @@ from toolkit.cli import main
 from toolkit.errors import BtgenError
 from toolkit.generators.base import GenerationRequest, action_specs
 from toolkit.generators.prompt import COMPACT_INSTRUCTION, REPAIR_INSTRUCTION, alpaca_input, render_prompt
-from toolkit.synth.mix import build_mix, one_shot_record, repair_record
+from toolkit.synth.mix import build_mix, one_shot_record, recovery_record, repair_record
 from toolkit.synth.pipeline import shipped_palette
 from toolkit.train.data import prompt_text
+from toolkit.tree.parse import parse_document
+from toolkit.tree.serialize import serialize
 from toolkit.verify.runtime import replacement_of
 from toolkit.verify.validator import ValidationOptions, validate_text
 
@@ -37,6 +39,13 @@ def request_for(rec: dict, **changes) -> GenerationRequest:
     return GenerationRequest(description=description, actions=action_specs(PALETTE, names), **changes)
 
 
+def valid_repair(answer: str):
+    """The subtree of a repair answer, which must validate as a repair document."""
+    report = validate_text(answer, PALETTE, options=ValidationOptions(actions={"MoveTo"}))
+    assert report.valid, report.errors
+    return replacement_of(answer)[1]
+
+
 SEQUENCE = '<Sequence>\n      <MoveTo location="dock"/>\n      <MoveTo location="packing"/>\n    </Sequence>'
 
 
@@ -52,11 +61,9 @@ def test_repair_record_is_the_runtime_validators_request_and_retries_the_leaf():
     assert prompt_text(new) == render_prompt(request)
     assert prompt_text(new, COMPACT_INSTRUCTION).startswith("### Instruction:\n" + REPAIR_INSTRUCTION)
     # the answer is a valid repair document retrying the failing leaf
-    _, subtree = replacement_of(new["output"])
+    subtree = valid_repair(new["output"])
     assert subtree.type_id == "RetryUntilSuccessful" and subtree.attributes["num_attempts"] == "3"
     assert subtree.children[0].attributes["location"] == failure["ports"]["location"]
-    report = validate_text(new["output"], PALETTE, options=ValidationOptions(actions={"MoveTo"}))
-    assert report.valid, report.errors
 
 
 def test_a_leaf_whose_failure_is_absorbed_is_never_chosen():
@@ -64,6 +71,43 @@ def test_a_leaf_whose_failure_is_absorbed_is_never_chosen():
                '        <GoToDock/>\n      </RetryUntilSuccessful>\n    </Fallback>')
     rec = record("Unless the battery is low, go to the dock, trying twice.", guarded)
     assert all(repair_record(rec, PALETTE, random.Random(seed)) is None for seed in range(5))
+
+
+def test_every_leaf_can_be_the_failing_one_even_beside_a_namesake():
+    # regression: leaves were found again by label path, so of two MoveTo siblings only the first ever failed
+    rec = record("Drive to the dock, then to packing.", SEQUENCE)
+    failed = {json.loads(repair_record(rec, PALETTE, random.Random(seed))["input"].split("### Failure:\n")[1])
+              ["ports"]["location"] for seed in range(12)}
+    assert failed == {"dock", "packing"}
+
+
+GUARDED_TRIP = ('<Sequence>\n      <MoveTo location="shelf_b"/>\n      <Fallback>\n'
+                '        <MoveTo location="door_a_west"/>\n        <MoveTo location="aisle_east"/>\n'
+                '      </Fallback>\n      <GoToDock/>\n    </Sequence>')
+
+
+def test_recovery_record_takes_a_fallback_away_and_answers_with_it():
+    rec = record("Drive to shelf B, then to the west door or else the east aisle, then dock.", GUARDED_TRIP)
+    new = recovery_record(rec, PALETTE, random.Random(0))
+    assert new["kind"] == "repair" and new["repair"] == "recovery" and new["derived_from"] == "r0"
+    current = new["input"].split("### Current tree:\n")[1].split("\n\n### Failure:")[0]
+    bare = GUARDED_TRIP.replace('<Fallback>\n        <MoveTo location="door_a_west"/>\n'
+                                '        <MoveTo location="aisle_east"/>\n      </Fallback>',
+                                '<MoveTo location="door_a_west"/>')
+    assert parse_document(current) == parse_document(doc(bare))
+    failure = json.loads(new["input"].split("### Failure:\n")[1])
+    assert failure["node"] == "MoveTo" and failure["ports"] == {"location": "door_a_west"} and failure["reason"]
+    # the answer is the author's fallback: spliced in at the failing leaf, it gives back the original tree
+    assert valid_repair(new["output"]) == parse_document(rec["output"]).trees[0].children[0].children[1]
+    assert prompt_text(new) == render_prompt(request_for(rec, kind="repair", tree=current, failure=failure))
+
+
+def test_no_recovery_record_when_the_bare_leaf_would_still_be_absorbed():
+    nested = ('<Fallback>\n      <Fallback>\n        <MoveTo location="dock"/>\n'
+              '        <MoveTo location="packing"/>\n      </Fallback>\n      <GoToDock/>\n    </Fallback>')
+    rec = record("Go to the dock, else packing, else dock the robot.", nested)
+    assert all(recovery_record(rec, PALETTE, random.Random(seed)) is None for seed in range(5))
+    assert recovery_record(record("Drive on.", SEQUENCE), PALETTE, random.Random(0)) is None
 
 
 def test_one_shot_record_takes_the_nearest_other_tree(tmp_path):
@@ -84,14 +128,17 @@ def test_build_mix_is_deterministic_and_appends(tmp_path):
                       f'<Sequence>\n      <MoveTo location="{a}"/>\n      <MoveTo location="{b}"/>\n    </Sequence>',
                       ident=f"{a}-{b}")
                for a in places for b in places if a != b]
+    records.append(record("Drive to shelf B, then to the west door or else the east aisle, then dock.",
+                          GUARDED_TRIP, ident="guarded"))
     train = tmp_path / "train.jsonl"
     train.write_text("".join(json.dumps(r) + "\n" for r in records))
-    first = build_mix(train, repairs=5, one_shot=4, seed=3)
-    again = build_mix(train, repairs=5, one_shot=4, seed=3)
+    first = build_mix(train, repairs=5, one_shot=4, recoveries=3, seed=3)
+    again = build_mix(train, repairs=5, one_shot=4, recoveries=3, seed=3)
     assert first == again and first[:len(records)] == records
-    kinds = [r.get("kind") for r in first[len(records):]]
-    assert kinds == ["one-shot"] * 4 + ["repair"] * 5
-    assert build_mix(train, repairs=5, one_shot=4, seed=4) != first
+    kinds = [(r.get("kind"), r.get("repair")) for r in first[len(records):]]
+    # one tree holds a fallback, so one recovery record of the three asked for
+    assert kinds == [("one-shot", None)] * 4 + [("repair", "retry")] * 5 + [("repair", "recovery")]
+    assert build_mix(train, repairs=5, one_shot=4, recoveries=3, seed=4) != first
 
 
 def test_mix_command_writes_the_file_and_reports_user_errors(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""``btgen mix``: add one-shot and repair records to a training split."""
+"""``btgen mix``: add one-shot and repair (retry and fallback) records to a training split."""
 
 from __future__ import annotations
 
@@ -17,11 +17,13 @@ def register(subparsers) -> None:
         description="Write a training file: the records of TRAIN, then --one-shot records whose prompt carries "
                     "the nearest other training record as a worked example (as `--shots 1` prompts), then "
                     "--repairs records that ask for the replacement of a failing action leaf (as error "
-                    "recovery prompts; the answer retries the leaf). Train on it with `btgen train OUT`. The "
+                    "recovery prompts; the answer retries the leaf), then --recoveries repair records made by "
+                    "taking a Fallback around an action leaf out of a training tree and failing the bare leaf "
+                    "(the answer is the Fallback the tree had). Train on it with `btgen train OUT`. The "
                     "same TRAIN, counts and --seed give the same bytes. Exit 0 on success, 2 on a usage or "
                     "input error.",
         epilog=examples("btgen mix datasets/btgen-synth/train.jsonl --out ~/.cache/btgen/mix.jsonl "
-                        "--one-shot 800 --repairs 800",
+                        "--one-shot 800 --repairs 800 --recoveries 800",
                         "btgen train ~/.cache/btgen/mix.jsonl --out runs/mix --init-adapter "
                         "toolkit/model/adapters/btgenbot2"),
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -30,7 +32,10 @@ def register(subparsers) -> None:
     parser.add_argument("--out", required=True, type=Path, metavar="FILE", help="the JSONL file to write")
     parser.add_argument("--one-shot", type=int, default=800, metavar="N",
                         help="one-shot records to add (default 800)")
-    parser.add_argument("--repairs", type=int, default=800, metavar="N", help="repair records to add (default 800)")
+    parser.add_argument("--repairs", type=int, default=800, metavar="N",
+                        help="retry repair records to add (default 800)")
+    parser.add_argument("--recoveries", type=int, default=800, metavar="N",
+                        help="fallback repair records to add, as many as the split's trees allow (default 800)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.set_defaults(func=run)
@@ -46,7 +51,8 @@ def run(args) -> int:
         if not args.quiet:
             print(f"mix: {message} ({time.perf_counter() - started:.1f} s)", file=sys.stderr, flush=True)
 
-    records = build_mix(args.train, repairs=args.repairs, one_shot=args.one_shot, seed=args.seed,
+    records = build_mix(args.train, repairs=args.repairs, one_shot=args.one_shot, recoveries=args.recoveries,
+                        seed=args.seed,
                         progress=progress)
     try:
         path = write_mix(records, args.out)

@@ -7,20 +7,26 @@ repair request of error recovery (``--er``). :func:`build_mix` adds both, from t
 * **one-shot**: a record's prompt with its nearest *other* training record as the worked example,
   chosen exactly as inference chooses it (:func:`toolkit.generators.corpus.nearest_examples`,
   same palette preferred), and never a record with the same tree;
-* **repair**: the record's tree runs in the executor with leaves that succeed, except one action
-  leaf whose failure would reach the root; it fails once, with a failure reason the simulator
-  gives for that primitive (slipped grasp, stalled base, ...). The prompt is the repair request the
-  runtime validator would send at that moment (the current tree and the failure record, built by
-  the same :func:`toolkit.verify.runtime.failure_record`), and the answer is the recovery the
-  suite's transient faults call for: the failing leaf inside a ``RetryUntilSuccessful``.
+* **repair** (``repair: retry``): the record's tree runs in the executor with leaves that succeed,
+  except one action leaf whose failure would reach the root; it fails once, with a failure reason
+  the simulator gives for that primitive (slipped grasp, stalled base, ...). The prompt is the
+  repair request the runtime validator would send at that moment (the current tree and the failure
+  record, built by the same :func:`toolkit.verify.runtime.failure_record`), and the answer is the
+  recovery transient faults call for: the failing leaf inside a ``RetryUntilSuccessful``;
+* **repair** (``repair: recovery``): retrying does not get a robot through a jammed door or past a
+  missing object; the dataset's own trees know what does. A record whose tree holds a ``Fallback``
+  (or ``ReactiveFallback``) whose first child is an action leaf loses that fallback: the leaf stands
+  alone in its place. That leaf then fails in the executor as above, and the answer is the fallback
+  the record's author wrote, so splicing the answer in gives back the original tree.
 
-Records keep the source's fields; ``kind`` says ``one-shot`` or ``repair`` and ``derived_from``
-names the source record. The test split is never read, so held-out text metrics stay zero-shot.
+Records keep the source's fields; ``kind`` says ``one-shot`` or ``repair`` (``repair`` says which of
+the two) and ``derived_from`` names the source record. The test split is never read, so held-out text metrics stay zero-shot.
 Randomness: record ``i`` of kind ``k`` uses ``random.Random(f"{seed}:{k}:{i}")``.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import random
 from pathlib import Path
@@ -28,6 +34,7 @@ from typing import Callable, Iterable
 
 from ..errors import BtgenError, error
 from ..generators.prompt import REPAIR_INSTRUCTION, parse_alpaca_input, repair_input
+from ..tree.model import Document, Node
 from ..tree.parse import parse_document
 from ..tree.serialize import serialize, serialize_node
 
@@ -58,8 +65,14 @@ def _reason(name: str, ports: dict, rng: random.Random) -> str | None:
         return None
 
 
-def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
-    """A repair record for one source record, or None when no action leaf's failure reaches the root."""
+#: controls whose first child's failure the later children recover from (the recovery records' source)
+RECOVERY_CONTROLS = ("Fallback", "ReactiveFallback")
+
+
+def _escaping_failure(document: Document, palette, is_chosen: Callable, reason: str | None) -> dict | None:
+    """Tick ``document`` with leaves that succeed, except the leaf ``is_chosen(tree_node)`` picks,
+    which fails once with ``reason``; the failure record at that moment if the failure would reach
+    the root (what the runtime validator sends), else None (absorbed, never ticked, or not buildable)."""
     from ..execute.build import build_tree
     from ..execute.errors import ExecutionError
     from ..execute.skills import Skill
@@ -67,59 +80,121 @@ def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
     from ..verify.runtime import escapes, failure_record
     from .pipeline import leaf_skills, tick_to_end
 
-    document = parse_document(record["output"])
-    chosen: dict = {}
+    state: dict = {}
 
     class FailOnce(Skill):
         """Succeeds, except the chosen leaf the first time it is ticked."""
 
         def on_start(self, node):
-            if node is chosen.get("node") and not chosen.get("failed"):
-                chosen["failed"] = True
-                node.failure_reason = chosen["reason"]
+            if is_chosen(node) and not state.get("failed"):
+                state["failed"] = True
+                node.failure_reason = reason
                 return FAILURE
             return SUCCESS
 
-    skills = leaf_skills(palette, FailOnce)
     try:
-        tree = build_tree(document, palette, skills=skills)
+        tree = build_tree(document, palette, skills=leaf_skills(palette, FailOnce))
+    except ExecutionError:
+        return None
+    captured: list[dict] = []
+
+    def intercept(failed):
+        if is_chosen(failed) and escapes(failed) and not captured:
+            captured.append(failure_record(failed, tree))
+        return None
+
+    tree.failure_interceptor = intercept
+    try:
+        tick_to_end(tree)
+    except ExecutionError:
+        return None
+    return captured[0] if captured else None
+
+
+def _repair_answer(subtree: Node) -> str:
+    """The repair document holding ``subtree`` (the runtime validator's answer format)."""
+    return serialize(parse_document('<root BTCPP_format="4"><BehaviorTree ID="Repair">'
+                                    f"{serialize_node(subtree)}</BehaviorTree></root>"))
+
+
+def _is_action_leaf(node: Node, palette) -> bool:
+    model = palette.get(node.type_id or "")
+    return not node.children and not node.is_subtree and model is not None and model.kind == "action" \
+        and not model.builtin
+
+
+def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
+    """A retry repair record for one source record, or None when no action leaf's failure reaches the root."""
+    from ..execute.build import build_tree
+    from ..execute.errors import ExecutionError
+    from ..execute.skills import Skill
+    from .pipeline import leaf_skills
+
+    document = parse_document(record["output"])
+    try:
+        tree = build_tree(document, palette, skills=leaf_skills(palette, Skill))
     except ExecutionError:
         return None
     leaves = [n for n in tree.nodes if not n.children and n.model is not None and n.model.kind == "action"
               and not n.model.builtin and n.element is not None]
     rng.shuffle(leaves)
     for leaf in leaves[:3]:
-        try:
-            tree = build_tree(document, palette, skills=skills)
-        except ExecutionError:
-            return None
-        node = next(n for n in tree.nodes if n.path == leaf.path)
-        chosen.clear()
-        chosen.update(node=node, reason=_reason(node.registration_id, node.ports, rng))
-        captured: list[dict] = []
-
-        def intercept(failed, tree=tree, captured=captured):
-            if failed is chosen["node"] and escapes(failed):
-                captured.append(failure_record(failed, tree))
-            return None
-
-        tree.failure_interceptor = intercept
-        try:
-            tick_to_end(tree)
-        except ExecutionError:
+        failure = _escaping_failure(document, palette, lambda node, path=leaf.full_path: node.full_path == path,
+                                    _reason(leaf.registration_id, leaf.ports, rng))
+        if failure is None:
             continue
-        if not captured:
-            continue
-        failure = captured[0]
-        before = serialize_node(node.element)
-        answer = serialize(parse_document(
-            '<root BTCPP_format="4"><BehaviorTree ID="Repair">'
-            f'<RetryUntilSuccessful num_attempts="{REPAIR_ATTEMPTS}">{before}</RetryUntilSuccessful>'
-            "</BehaviorTree></root>"))
+        retry = Node("RetryUntilSuccessful", {"num_attempts": str(REPAIR_ATTEMPTS)}, [leaf.element])
         return {**record, "instruction": REPAIR_INSTRUCTION,
                 "input": repair_input(record["input"], serialize(document), failure),
-                "output": answer, "kind": "repair", "derived_from": record.get("id")}
+                "output": _repair_answer(retry), "kind": "repair", "repair": "retry",
+                "derived_from": record.get("id")}
     return None
+
+
+def recovery_record(record: dict, palette, rng: random.Random) -> dict | None:
+    """A recovery repair record: one of the tree's fallbacks around an action leaf is taken away,
+    the bare leaf fails, and the answer is that fallback. None when the tree has no such fallback
+    whose bare leaf's failure would reach the root."""
+    document = parse_document(record["output"])
+    sites = [(tree_index, path) for tree_index, tree in enumerate(document.trees)
+             for path in _recovery_sites(tree.children, ())
+             if _is_action_leaf(_at(tree.children, path).children[0], palette)]
+    rng.shuffle(sites)
+    for tree_index, path in sites[:3]:
+        ablated = copy.deepcopy(document)
+        siblings = _siblings(ablated.trees[tree_index].children, path)
+        recovery = siblings[path[-1]]
+        leaf = recovery.children[0]
+        siblings[path[-1]] = leaf
+        failure = _escaping_failure(ablated, palette, lambda node, leaf=leaf: node.element is leaf,
+                                    _reason(leaf.type_id, leaf.port_attributes(), rng))
+        if failure is None:
+            continue
+        return {**record, "instruction": REPAIR_INSTRUCTION,
+                "input": repair_input(record["input"], serialize(ablated), failure),
+                "output": _repair_answer(recovery), "kind": "repair", "repair": "recovery",
+                "derived_from": record.get("id")}
+    return None
+
+
+def _recovery_sites(children: list[Node], prefix: tuple[int, ...]):
+    """Index paths (child positions from a tree's top) of the recovery controls below ``children``."""
+    for index, node in enumerate(children):
+        path = prefix + (index,)
+        if node.type_id in RECOVERY_CONTROLS and len(node.children) >= 2:
+            yield path
+        yield from _recovery_sites(node.children, path)
+
+
+def _at(children: list[Node], path: tuple[int, ...]) -> Node:
+    return _siblings(children, path)[path[-1]]
+
+
+def _siblings(children: list[Node], path: tuple[int, ...]) -> list[Node]:
+    """The list holding the node at ``path`` (so the node can be replaced in place)."""
+    for index in path[:-1]:
+        children = children[index].children
+    return children
 
 
 def one_shot_record(record: dict, corpus: Path) -> dict | None:
@@ -134,21 +209,25 @@ def one_shot_record(record: dict, corpus: Path) -> dict | None:
     return None
 
 
-def build_mix(train: str | Path, *, repairs: int, one_shot: int, seed: int = 0,
+def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int = 0, seed: int = 0,
               progress: Callable[[str], None] | None = None) -> list[dict]:
-    """The training split's records followed by ``one_shot`` one-shot and ``repairs`` repair records."""
+    """The training split's records followed by ``one_shot`` one-shot records, ``repairs`` retry
+    repair records and ``recoveries`` recovery repair records."""
     from .pipeline import read_records, record_palette
 
     path = Path(train)
     if not path.is_file():
         raise BtgenError(error("L004", f"training split {path} not found", file=str(path),
                                hint="build it with btgen synth --out DIR, then pass DIR/train.jsonl"))
-    if repairs < 0 or one_shot < 0:
-        raise BtgenError(error("U001", "--repairs and --one-shot take a count of records, 0 or more"))
+    if min(repairs, one_shot, recoveries) < 0:
+        raise BtgenError(error("U001", "--one-shot, --repairs and --recoveries take a count of records, 0 or more"))
     records = read_records(path)
     out = [dict(r) for r in records]
     say = progress or (lambda message: None)
-    for kind, wanted in (("one-shot", one_shot), ("repair", repairs)):
+    makers = {"one-shot": lambda record, rng: one_shot_record(record, path),
+              "repair": lambda record, rng: repair_record(record, record_palette(record), rng),
+              "recovery": lambda record, rng: recovery_record(record, record_palette(record), rng)}
+    for kind, wanted in (("one-shot", one_shot), ("repair", repairs), ("recovery", recoveries)):
         made = 0
         order = list(range(len(records)))
         random.Random(f"{seed}:{kind}").shuffle(order)
@@ -156,11 +235,7 @@ def build_mix(train: str | Path, *, repairs: int, one_shot: int, seed: int = 0,
             if made >= wanted:
                 break
             rng = random.Random(f"{seed}:{kind}:{i}")
-            record = records[index]
-            if kind == "one-shot":
-                new = one_shot_record(record, path)
-            else:
-                new = repair_record(record, record_palette(record), rng)
+            new = makers[kind](records[index], rng)
             if new is not None:
                 out.append(new)
                 made += 1
