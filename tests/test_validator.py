@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from toolkit.cli import main
 from toolkit.verify.validator import ValidationOptions, validate_file, validate_text
 
 from .conftest import doc, small_palette, tree
@@ -171,6 +172,26 @@ def test_action_list_from_the_prompt():
     text = tree('<Sequence><MoveTo location="dock"/><IsDoorOpen/></Sequence>')
     assert error_codes(text, actions=frozenset({"MoveTo"})) == ["V116"]
     assert check(text, actions=frozenset({"MoveTo", "IsDoorOpen"})).valid
+
+
+def test_a_known_blackboard_makes_reads_nothing_provides_errors():
+    follow = tree('<Follow path="{p}"/>')
+    assert error_codes(follow, blackboard_keys=frozenset()) == ["G207"]
+    assert codes(follow, blackboard_keys=frozenset({"p"})) == []
+    written = tree('<Sequence><Plan goal="a" path="{p}"/><Follow path="{p}"/></Sequence>')
+    assert codes(written, blackboard_keys=frozenset()) == []
+    late = tree('<Sequence><Follow path="{p}"/><Plan goal="a" path="{p}"/></Sequence>')
+    [diagnostic] = check(late, blackboard_keys=frozenset()).errors
+    assert diagnostic.code == "G207" and diagnostic.path == "Main/Sequence/Follow" and "{p}" in diagnostic.message
+
+
+def test_validate_command_takes_the_blackboard_keys(tmp_path, capsys):
+    path = tmp_path / "t.xml"
+    path.write_text(tree('<FollowPath path="{p}"/>'))
+    assert main(["validate", str(path), "--palette", "mobile_base"]) == 0
+    assert main(["validate", str(path), "--palette", "mobile_base", "--blackboard", ""]) == 1
+    assert "G207" in capsys.readouterr().out
+    assert main(["validate", str(path), "--palette", "mobile_base", "--blackboard", "p, goal"]) == 0
 
 
 def test_graph_checks():

@@ -190,7 +190,9 @@ def _generate(generator, request, record: AttemptRecord, budget_s: float, fallba
 
 
 def _check(xml: str, palette, task: Task, record: AttemptRecord):
-    report = validate_text(xml, palette, options=ValidationOptions(actions=set(task.actions)))
+    # a scenario's blackboard starts empty, so a key read before it is written can only fail (G207)
+    report = validate_text(xml, palette, options=ValidationOptions(actions=set(task.actions),
+                                                                   blackboard_keys=frozenset()))
     codes = {d.code for d in report.errors}
     record.xml_valid = not (codes & set(SYNTAX_CODES))
     record.coherent = record.xml_valid and not (codes & set(COHERENCE_CODES))

@@ -9,7 +9,11 @@ These run after the BT.CPP-equivalent checks pass:
   fails at run time;
 * G203 (warning) children after an always-succeeding child of a Fallback, or
   after an always-failing child of a Sequence, can never be ticked;
-* G204 / G205 (error) the tree is deeper or larger than the configured limits.
+* G204 / G205 (error) the tree is deeper or larger than the configured limits;
+* G207 (error) instead of G201 in the main tree when the caller says which keys the blackboard
+  holds before the first tick (``ValidationOptions.blackboard_keys``) and the key is not one of
+  them: the read then fails at run time (BT.CPP's ``getInput`` returns an error) whenever the
+  node is ticked.
 
 The call graph between trees is a networkx graph (cycles are the validator's
 V108); data flow follows BT.CPP's pre-order tick order inside each tree.
@@ -92,10 +96,11 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
                     provided.setdefault(target, set()).update(node.port_attributes())
     for tree in doc.trees:
         tree_id = tree.id or "BehaviorTree"
+        closed = tree_id == main_tree and options.blackboard_keys is not None
         if tree_id != main_tree and provided.get(tree_id, set()) is None:
             inputs: set[str] | None = None
         else:
-            inputs = set(provided.get(tree_id) or ())
+            inputs = set(provided.get(tree_id) or ()) | set(options.blackboard_keys or ())
         written: set[str] = set()
         reported: set[str] = set()
         count = 0
@@ -111,8 +116,13 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             if inputs is not None:
                 for key in sorted(reads - written - inputs - reported):
                     reported.add(key)
-                    out.append(warning("G201", f"{{{key}}} is read before any node of tree {tree_id!r} writes it",
-                                       file=source, line=node.line, path=path))
+                    if closed:
+                        out.append(error("G207", f"{{{key}}} is read before any node writes it, and the "
+                                                 "blackboard does not hold it at the start",
+                                         file=source, line=node.line, path=path))
+                    else:
+                        out.append(warning("G201", f"{{{key}}} is read before any node of tree {tree_id!r} "
+                                                   "writes it", file=source, line=node.line, path=path))
             written |= writes
             if model is not None and not node.is_subtree:
                 for attr, value in node.port_attributes().items():

@@ -44,6 +44,10 @@ class ValidationOptions:
     max_depth: int = 64
     max_nodes: int = 2000
     extract: bool = False
+    #: the keys the blackboard holds before the first tick; None: unknown, so a key read before any
+    #: node writes it may come from outside (G201, a warning); a set: any other such read fails at
+    #: run time (G207, an error). A benchmark scenario starts from an empty one.
+    blackboard_keys: frozenset[str] | None = None
     limits: Limits = DEFAULT_LIMITS
 
 

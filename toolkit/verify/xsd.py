@@ -48,7 +48,7 @@ What XSD 1.0 cannot express, so only the validator checks it:
 * nodes declared only in the document's own ``<TreeNodesModel>`` (the
   validator accepts them; the schema knows only the palette);
 * Parallel thresholds against the number of children (V118), blackboard data
-  flow and the other graph checks (G201-G206), the prompt's action list
+  flow and the other graph checks (G201-G207), the prompt's action list
   (V116), explicit tags that disagree with the node's kind (V117, a warning).
 
 Where the schema is stricter than the validator (which only warns there):

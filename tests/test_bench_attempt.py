@@ -1,0 +1,37 @@
+"""One attempt of the suite, in process: what counts as valid, and the error-recovery loop."""
+
+from __future__ import annotations
+
+from toolkit.bench.attempt import run_attempt
+from toolkit.generators import Candidate, GenerationResult, Generator
+from toolkit.sim.task import load_task, tasks_dir
+
+GOOD = ('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><Sequence><Pick object="red_small"/>'
+        '<Place object="red_small" target="bin_red"/></Sequence></BehaviorTree></root>')
+# reads {cube}, which no node writes and a scenario's blackboard does not hold
+UNWRITTEN = GOOD.replace('<Pick object="red_small"/>', '<Pick object="{cube}"/>')
+
+
+class Scripted(Generator):
+    """Answers UNWRITTEN first and GOOD once the validator's feedback names the unwritten key."""
+
+    name = "scripted"
+
+    def __init__(self):
+        self.feedback = []
+
+    def generate(self, request):
+        self.feedback.append(request.feedback)
+        fixed = request.feedback is not None and any(e.startswith("G207") for e in request.feedback["errors"])
+        return GenerationResult([Candidate.from_text(GOOD if fixed else UNWRITTEN, 0.0)], 0.0)
+
+
+def test_a_read_nothing_provides_is_invalid_and_error_recovery_regenerates():
+    task = load_task(tasks_dir() / "manip-easy-01.yaml")
+    plain = run_attempt(Scripted(), task, error_recovery=False)
+    assert plain.outcome == "invalid" and not plain.valid and plain.xml_valid and plain.coherent
+    assert [d["code"] for d in plain.diagnostics] == ["G207"]
+    generator = Scripted()
+    recovered = run_attempt(generator, task, error_recovery=True)
+    assert recovered.success and recovered.recovery_attempts == 1
+    assert generator.feedback[0] is None and "{cube}" in generator.feedback[1]["errors"][0]
