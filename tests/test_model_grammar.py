@@ -19,6 +19,7 @@ from tests.conftest import small_palette
 from toolkit.generators import ActionSpec, PortSpec, request_for_task
 from toolkit.generators.base import action_specs
 from toolkit.model.cache import ensure_embedded
+from toolkit.model.dataflow import PointerGuard, port_directions
 from toolkit.model.grammar import (FILLER, between_elements, child_rules_for, closing_suffix, compile_ebnf,
                                    open_elements)
 from toolkit.model.load import load_tokenizer
@@ -85,11 +86,17 @@ def allowed(bitmask: torch.Tensor, vocab: int) -> torch.Tensor:
 
 
 def random_walk(compiled, tokenizer, opens, actions, seed: int, budget: int = 120, vocab: int = 49152,
-                tree_id: str = "MainTree", rules: dict | None = None) -> str:
+                tree_id: str = "MainTree", rules: dict | None = None, guard: PointerGuard | None = None,
+                prefix: str = "") -> str:
+    """A random string of the grammar starting with ``prefix``; with ``guard``, narrowed as the
+    decoder narrows it, and taking a pointer whenever one is allowed (to test the guard where it has a say)."""
     rng = random.Random(seed)
+    ports = port_directions(actions)
     matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
     bitmask = xgr.allocate_token_bitmask(1, vocab)
-    tokens: list[int] = []
+    tokens: list[int] = tokenizer.encode(prefix, add_special_tokens=False) if prefix else []
+    for token in tokens:
+        assert matcher.accept_token(token), prefix
     for _ in range(budget + 200):
         if matcher.is_completed():
             break
@@ -105,6 +112,12 @@ def random_walk(compiled, tokenizer, opens, actions, seed: int, budget: int = 12
             quiet = [t for t in choices if not opens[t]]
             choices = quiet or choices
         choices = [t for t in choices if t != tokenizer.eos_token_id] or choices
+        if guard is not None:
+            rule = guard.rule(tokenizer.decode(tokens), ports)
+            if rule is not None:
+                mode, ids = set(rule[0:1]), set(rule[1])
+                choices = [t for t in choices if (t in ids) == ("only" in mode)] or choices
+            choices = [t for t in choices if "{" in guard.token_texts[t]] or choices
         token = rng.choice(choices)
         assert matcher.accept_token(token)
         tokens.append(token)
@@ -123,6 +136,56 @@ def test_random_walks_validate_for_benchmark_tasks(task_id, tokenizer, opens, co
         report = validate_text(text, palette, options=options)
         assert report.valid, (text, [d.format() for d in report.errors])
         assert text.startswith('<root BTCPP_format="4">') and text.endswith("</root>")
+
+
+@pytest.fixture(scope="module")
+def guard(tokenizer) -> PointerGuard:
+    return PointerGuard([tokenizer.decode([i]) for i in range(49152)])
+
+
+@pytest.mark.parametrize("task_id", ("nav-hard-01", "manip-medium-03", "nav-hard-04"))
+def test_guarded_walks_read_only_keys_written_before(task_id, tokenizer, opens, compiler, guard):
+    actions, palette = task_case(task_id)
+    rules = child_rules_for(actions, palette)
+    compiled = compiler.compile_grammar(compile_ebnf(actions, child_rules=rules))
+    # the suite's check: the blackboard starts empty, so any read before a write is G207
+    options = ValidationOptions(actions=frozenset(a.name for a in actions), blackboard_keys=frozenset())
+    for seed in range(6):
+        text = random_walk(compiled, tokenizer, opens, actions, seed, budget=60 + 20 * seed, rules=rules,
+                           guard=guard)
+        report = validate_text(text, palette, options=options)
+        assert report.valid, (text, [d.format() for d in report.errors])
+
+
+def test_a_guarded_walk_reads_the_key_written_before(tokenizer, opens, compiler, guard):
+    actions, palette = task_case("nav-hard-01")
+    compiled = compiler.compile_grammar(compile_ebnf(actions, child_rules=child_rules_for(actions, palette)))
+    prefix = ('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><Sequence>'
+              '<ComputePathToPose goal="dock" path="{plan_a}"/><FollowPath path=')
+    for seed in range(4):
+        text = random_walk(compiled, tokenizer, opens, actions, seed, budget=60, guard=guard, prefix=prefix)
+        assert text.startswith(prefix + '"{plan_a}"'), text   # the walk takes a pointer when one is allowed
+
+
+def test_pointer_guard_rules(guard):
+    ports = {"ComputePathToPose": {"goal": ("input", "location"), "path": ("output", "Path")},
+             "FollowPath": {"path": ("input", "Path")}, "MoveTo": {"location": ("input", "location")}}
+    head = '<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    <Sequence>\n      '
+    mode, refused = guard.rule(head + '<FollowPath path="', ports)
+    assert mode == "refuse" and {guard.token_texts[i] for i in refused} >= {"{"}   # nothing written yet
+    planned = head + '<ComputePathToPose goal="dock" path="{plan}"/>\n      '
+    rule = guard.rule(planned + '<FollowPath path="', ports)
+    assert rule is None or "{" not in {guard.token_texts[i] for i in rule[1]}
+    mode, refused = guard.rule(head + '<FollowPath path=', ports)    # a token may bring '"{' at once
+    assert mode == "refuse" and '"{' in {guard.token_texts[i] for i in refused}
+    mode, only = guard.rule(planned + '<FollowPath path="{pl', ports)
+    texts = {guard.token_texts[i] for i in only}
+    assert mode == "only" and texts and all("an}".startswith(t) or t.startswith("an}") for t in texts)
+    assert guard.rule(planned + '<FollowPath path="{path', ports) == ("only", [])   # {path} was never written
+    assert guard.rule(planned + '<MoveTo location="{pl', ports) == ("only", [])      # a Path is no location
+    assert guard.rule(head + '<ComputePathToPose goal="dock" path="', ports) is None   # outputs are free
+    assert guard.rule(planned + '<FollowPath path="{plan}', ports) is None            # closed pointer
+    assert guard.rule(planned + '<FollowPath path="x', ports) is None                 # a literal
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

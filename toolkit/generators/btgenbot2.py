@@ -20,6 +20,8 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   it is closed to a valid document (``closed`` in ``model_info``)
 ``dtype``         ``fp32`` (default) or ``bf16``
 ``jump_forward``  ``true`` (default): tokens the grammar forces go in with the next forward pass
+``dataflow``      ``true`` (default): an input port's ``{key}`` must be a key an earlier element's
+                  output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
 ``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
                   since k greedy samples would be identical
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
@@ -87,13 +89,14 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, **options):
+                 palette=None, dataflow=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
         self.adapter = adapter
         self.constrained = _flag("constrained", constrained)
         self.jump_forward = _flag("jump_forward", jump_forward)
+        self.dataflow = _flag("dataflow", dataflow)
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
             raise ValueError("max_new_tokens must be at least 32")
@@ -147,6 +150,7 @@ class BtgenBot2Generator(Generator):
             stats = decoder.sample(prompt_ids, k=k, grammar=grammar, actions=request.actions,
                                    max_new_tokens=budget, temperature=temperature,
                                    seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
+                                   dataflow=self.dataflow,
                                    tree_id="Repair" if repair else "MainTree", child_rules=rules)
         candidates = []
         for sample in stats.samples:

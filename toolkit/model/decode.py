@@ -9,7 +9,9 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   (``find_jump_forward_tokens``: ``location="`` after ``<MoveTo``, a closing tag's name) are
   accepted at once and fed with the chosen token in the same forward pass, so they cost no
   sequential step. With k samples the rows advance in lockstep in one batch (one forward pass
-  for all rows); jump-forward is then skipped, because rows would need different lengths;
+  for all rows); jump-forward is then skipped, because rows would need different lengths.
+  With ``dataflow`` (the default for main trees) :class:`~toolkit.model.dataflow.PointerGuard`
+  then narrows the mask inside an input port's value to pointers to keys written earlier;
 * unconstrained: plain sampling, stopping at the end-of-sequence token or after ``</root>``.
 
 Closing guarantee: when a sample reaches ``max_new_tokens - reserve`` tokens, tokens that open a
@@ -24,6 +26,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from .dataflow import PointerGuard, port_directions
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 
 
@@ -75,6 +78,7 @@ class Decoder:
             gt[i] = ">" in text
         self._opens = opens
         self._has_gt = gt.tolist()
+        self.pointer_guard = PointerGuard(texts[: self.vocab_size])
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None):
@@ -110,8 +114,9 @@ class Decoder:
     def sample(self, prompt_ids: list[int], k: int = 1, grammar=None, actions=(), max_new_tokens: int = 512,
                temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
                deadline: float | None = None, tree_id: str = "MainTree",
-               child_rules: dict | None = None) -> DecodeStats:
+               child_rules: dict | None = None, dataflow: bool = True) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
+        ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -137,6 +142,7 @@ class Decoder:
         suffix = [""] * k
         row_seconds = [0.0] * k
         pad = next(iter(self.eos_ids), 0)
+        ports = port_directions(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
 
         first = list(prompt_ids)
         if jump:  # the document frame is forced: prefill it with the prompt
@@ -165,6 +171,10 @@ class Decoder:
                         if not done[i]:
                             matchers[i].fill_next_token_bitmask(bitmask, i)
                     xgr.apply_token_bitmask_inplace(logits, bitmask)
+                    if ports:
+                        for i in range(k):
+                            if not done[i]:
+                                self._guard_pointers(logits, i, rows[i], ports)
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
                     if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
@@ -228,6 +238,23 @@ class Decoder:
                                         seconds=row_seconds[i] or stats.seconds, closed=closed[i],
                                         finished=finished[i] or closed[i]))
         return stats
+
+    def _guard_pointers(self, logits, i: int, row: list[int], ports: dict) -> None:
+        """Narrow row ``i``'s logits as :meth:`PointerGuard.rule` says, unless that leaves no token."""
+        rule = self.pointer_guard.rule(self.tokenizer.decode(row, skip_special_tokens=True), ports)
+        if rule is None:
+            return
+        mode, ids = rule
+        if mode == "refuse":
+            if not ids:
+                return
+            narrowed = logits[i].clone()
+            narrowed[ids] = float("-inf")
+        else:
+            narrowed = logits[i].new_full(logits[i].shape, float("-inf"))
+            narrowed[ids] = logits[i][ids]
+        if narrowed.isfinite().any():
+            logits[i] = narrowed
 
     def _try_close(self, row, matcher, actions, hard: bool, tree_id: str = "MainTree", child_rules=None):
         """``(done, finished, closed, suffix)`` for a sample at the end of its budget."""

@@ -1,0 +1,132 @@
+"""Data flow by construction: an input port's ``{key}`` names a key an earlier node has written.
+
+The grammar (:mod:`toolkit.model.grammar`) is context-free, so it lets any input port take any
+``{key}``; whether a node has written that key first depends on the text so far. The text order
+of a BT.CPP document is its tick order (pre-order), so "written first" means "bound to an output
+port of an element earlier in the text", the validator's G201/G207 rule. :class:`PointerGuard`
+applies that rule to each decoding step, after the grammar's mask: inside an input port's value it
+refuses the tokens that would start or continue a pointer to a key nothing has written yet, or
+that an output of another type wrote (a ``location`` is not an ``object``; ``string`` ports go
+with any type), so with nothing suitable written the value is a literal (a known location, an
+object, a number). A scenario's
+blackboard starts empty, so a tree decoded this way never fails a ``getInput`` on a missing key.
+
+Repair answers are not guarded: they are spliced into a running tree whose blackboard already
+holds keys the repair may read.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+
+# an element being written, inside the quotes of one of its attributes: (name, attribute, value so far)
+_OPEN_VALUE = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s+([^\s=<>/"]+)="([^"]*)$')
+_TAG = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s*/?>')
+_ATTRIBUTE = re.compile(r'([^\s=<>/"]+)="([^"]*)"')
+_POINTER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+#: how far back an open element can start (attributes are short: see GrammarLimits.max_text)
+_TAIL = 600
+
+
+#: port types that hold any value (BT.CPP converts strings on read)
+_ANY_TYPES = {"", "string", "any", "AnyTypeAllowed"}
+
+
+def port_directions(actions) -> dict[str, dict[str, tuple[str, str]]]:
+    """``action name -> port name -> (direction, type)`` for the offered actions (ActionSpec list)."""
+    return {a.name: {p.name: (getattr(p, "direction", "input"), str(getattr(p, "type", "string") or ""))
+                     for p in a.ports} for a in actions}
+
+
+def written_keys(text: str, ports: dict, wanted_type: str = "") -> set[str]:
+    """Keys bound to output (or inout) ports of the complete elements in ``text``, of a type an
+    input port of ``wanted_type`` can read."""
+    keys = set()
+    for tag in _TAG.finditer(text):
+        element = ports.get(tag.group(1), {})
+        for name, value in _ATTRIBUTE.findall(tag.group(2)):
+            pointer = _POINTER.fullmatch(value)
+            direction, type_name = element.get(name, ("", ""))
+            if pointer and direction in ("output", "inout") and \
+                    (type_name == wanted_type or {type_name, wanted_type} & _ANY_TYPES):
+                keys.add(pointer.group(1))
+    return keys
+
+
+def _input_type(ports: dict, element: str, attribute: str) -> str | None:
+    """The type of ``element``'s input port ``attribute``; None when it is not an input port."""
+    direction, type_name = ports.get(element, {}).get(attribute, ("", ""))
+    return type_name if direction == "input" else None
+
+
+class PointerGuard:
+    """Which tokens may come next inside an input port's value, given the keys written so far."""
+
+    def __init__(self, token_texts: list[str]):
+        self.token_texts = token_texts
+        self._ids_by_text: dict[str, list[int]] = {}
+        for token_id, text in enumerate(token_texts):
+            if text:
+                self._ids_by_text.setdefault(text, []).append(token_id)
+        self._sorted = sorted(self._ids_by_text)
+        # tokens that may open a pointer: the text before their first "{" could end a value's opening
+        # (nothing, '"', '="', ' port="'); grouped by that text, which decides where the "{" lands
+        self._openers: dict[str, list[tuple[int, str]]] = {}
+        for token_id, text in enumerate(token_texts):
+            brace = text.find("{")
+            if brace < 0:
+                continue
+            before = text[:brace]
+            if before and not before.endswith('"') or set(before) & set("<>{}"):
+                continue
+            self._openers.setdefault(before, []).append((token_id, text[brace:]))
+
+    def rule(self, text: str, ports: dict) -> tuple[str, list[int]] | None:
+        """None (no say), ``("refuse", ids)`` or ``("only", ids)`` for the token after ``text``."""
+        if text.rfind("<") <= text.rfind(">"):
+            return None  # between elements: a pointer starts only inside a tag
+        tail = text[max(0, len(text) - _TAIL):]
+        opened = _OPEN_VALUE.search(tail)
+        written = None
+        if opened is not None and opened.group(4):
+            value = opened.group(4)
+            wanted = _input_type(ports, opened.group(1), opened.group(3))
+            if not (value.startswith("{") and "}" not in value) or wanted is None:
+                return None  # a literal, a closed pointer, or a value the guard has no say over
+            written = written_keys(text[:len(text) - len(tail) + opened.start()], ports, wanted)
+            return "only", self._continuations(value[1:], written)
+        refused: list[int] = []
+        for before, openers in self._openers.items():
+            at_value = _OPEN_VALUE.search(tail + before)
+            wanted = None if at_value is None or at_value.group(4) else \
+                _input_type(ports, at_value.group(1), at_value.group(3))
+            if wanted is None:
+                continue  # the "{" would not start an input port's value
+            if written is None:
+                written = written_keys(text[:len(text) - len(tail) + at_value.start()], ports, wanted)
+            refused.extend(i for i, pointer in openers if not _may_start(pointer, written))
+        return ("refuse", refused) if refused else None
+
+    def _continuations(self, typed: str, written: set[str]) -> list[int]:
+        """Tokens that continue the key ``typed`` towards a written key and its ``}`` (and beyond)."""
+        allowed: set[int] = set()
+        for key in written:
+            if not key.startswith(typed):
+                continue
+            rest = key[len(typed):] + "}"
+            for end in range(1, len(rest) + 1):
+                allowed.update(self._ids_by_text.get(rest[:end], ()))
+            at = bisect.bisect_left(self._sorted, rest)
+            while at < len(self._sorted) and self._sorted[at].startswith(rest):
+                allowed.update(self._ids_by_text[self._sorted[at]])
+                at += 1
+        return sorted(allowed)
+
+
+def _may_start(token_text: str, written: set[str]) -> bool:
+    """Can a value starting with ``token_text`` (which starts with ``{``) point to a written key?"""
+    body = token_text[1:]
+    if "}" in body:
+        return body[:body.index("}")] in written
+    return any(key.startswith(body) for key in written)
