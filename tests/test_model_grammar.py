@@ -19,7 +19,7 @@ from tests.conftest import small_palette
 from toolkit.generators import ActionSpec, PortSpec, request_for_task
 from toolkit.generators.base import action_specs
 from toolkit.model.cache import ensure_embedded
-from toolkit.model.dataflow import PointerGuard, port_directions
+from toolkit.model.dataflow import PointerGuard, port_signatures
 from toolkit.model.grammar import (FILLER, between_elements, child_rules_for, closing_suffix, compile_ebnf,
                                    open_elements)
 from toolkit.model.load import load_tokenizer
@@ -91,7 +91,7 @@ def random_walk(compiled, tokenizer, opens, actions, seed: int, budget: int = 12
     """A random string of the grammar starting with ``prefix``; with ``guard``, narrowed as the
     decoder narrows it, and taking a pointer whenever one is allowed (to test the guard where it has a say)."""
     rng = random.Random(seed)
-    ports = port_directions(actions)
+    ports = port_signatures(actions)
     matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
     bitmask = xgr.allocate_token_bitmask(1, vocab)
     tokens: list[int] = tokenizer.encode(prefix, add_special_tokens=False) if prefix else []
@@ -115,8 +115,8 @@ def random_walk(compiled, tokenizer, opens, actions, seed: int, budget: int = 12
         if guard is not None:
             rule = guard.rule(tokenizer.decode(tokens), ports)
             if rule is not None:
-                mode, ids = set(rule[0:1]), set(rule[1])
-                choices = [t for t in choices if (t in ids) == ("only" in mode)] or choices
+                mode, ids = rule[0], set(rule[1])
+                choices = [t for t in choices if (t in ids) == (mode == "only")] or choices
             choices = [t for t in choices if "{" in guard.token_texts[t]] or choices
         token = rng.choice(choices)
         assert matcher.accept_token(token)

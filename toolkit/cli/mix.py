@@ -52,8 +52,7 @@ def run(args) -> int:
             print(f"mix: {message} ({time.perf_counter() - started:.1f} s)", file=sys.stderr, flush=True)
 
     records = build_mix(args.train, repairs=args.repairs, one_shot=args.one_shot, recoveries=args.recoveries,
-                        seed=args.seed,
-                        progress=progress)
+                        seed=args.seed, progress=progress)
     try:
         path = write_mix(records, args.out)
     except OSError as exc:

@@ -8,8 +8,9 @@ applies that rule to each decoding step, after the grammar's mask: inside an inp
 refuses the tokens that would start or continue a pointer to a key nothing has written yet, or
 that an output of another type wrote (a ``location`` is not an ``object``; ``string`` ports go
 with any type), so with nothing suitable written the value is a literal (a known location, an
-object, a number). A scenario's
-blackboard starts empty, so a tree decoded this way never fails a ``getInput`` on a missing key.
+object, a number). A scenario's blackboard starts empty, so a tree decoded this way never fails
+a ``getInput`` on a missing key. The validator's own data flow (:mod:`toolkit.verify.graph`)
+works on parsed documents; here the text is an unfinished document, hence the tag patterns.
 
 Repair answers are not guarded: they are spliced into a running tree whose blackboard already
 holds keys the repair may read.
@@ -27,13 +28,11 @@ _ATTRIBUTE = re.compile(r'([^\s=<>/"]+)="([^"]*)"')
 _POINTER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
 #: how far back an open element can start (attributes are short: see GrammarLimits.max_text)
 _TAIL = 600
-
-
 #: port types that hold any value (BT.CPP converts strings on read)
 _ANY_TYPES = {"", "string", "any", "AnyTypeAllowed"}
 
 
-def port_directions(actions) -> dict[str, dict[str, tuple[str, str]]]:
+def port_signatures(actions) -> dict[str, dict[str, tuple[str, str]]]:
     """``action name -> port name -> (direction, type)`` for the offered actions (ActionSpec list)."""
     return {a.name: {p.name: (getattr(p, "direction", "input"), str(getattr(p, "type", "string") or ""))
                      for p in a.ports} for a in actions}
@@ -103,7 +102,7 @@ class PointerGuard:
                 _input_type(ports, at_value.group(1), at_value.group(3))
             if wanted is None:
                 continue  # the "{" would not start an input port's value
-            if written is None:
+            if written is None:  # every group opens the same attribute, so one look back serves all
                 written = written_keys(text[:len(text) - len(tail) + at_value.start()], ports, wanted)
             refused.extend(i for i, pointer in openers if not _may_start(pointer, written))
         return ("refuse", refused) if refused else None

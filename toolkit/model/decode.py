@@ -26,7 +26,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from .dataflow import PointerGuard, port_directions
+from .dataflow import PointerGuard, port_signatures
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 
 
@@ -142,7 +142,7 @@ class Decoder:
         suffix = [""] * k
         row_seconds = [0.0] * k
         pad = next(iter(self.eos_ids), 0)
-        ports = port_directions(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
+        ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
 
         first = list(prompt_ids)
         if jump:  # the document frame is forced: prefill it with the prompt

@@ -100,7 +100,9 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
         if tree_id != main_tree and provided.get(tree_id, set()) is None:
             inputs: set[str] | None = None
         else:
-            inputs = set(provided.get(tree_id) or ()) | set(options.blackboard_keys or ())
+            inputs = set(provided.get(tree_id) or ())
+        if closed:
+            inputs |= options.blackboard_keys
         written: set[str] = set()
         reported: set[str] = set()
         count = 0
