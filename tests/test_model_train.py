@@ -8,6 +8,7 @@ second command with one more step resumes from the checkpoint instead of startin
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from safetensors import safe_open
@@ -172,6 +173,63 @@ def test_two_step_smoke_run_then_resume(dataset, tmp_path, capsys):
     loaded = load_model(adapter=str(adapter))  # the trained adapter loads and merges
     assert loaded.adapter == str(adapter) and "adapter" in loaded.describe()
     assert loaded.instruction == COMPACT_INSTRUCTION  # so btgenbot2 prompts it with what it learnt
+
+
+def test_qlora_without_bitsandbytes_is_a_diagnostic(dataset, tmp_path):
+    import importlib.util
+
+    from toolkit.train.loop import TrainConfig, train
+
+    if importlib.util.find_spec("bitsandbytes") is not None:
+        pytest.skip("bitsandbytes is importable here")
+    with pytest.raises(BtgenError) as caught:
+        train(TrainConfig(data=str(dataset / "train.jsonl"), out=str(tmp_path / "q"), qlora=True, max_steps=1))
+    assert caught.value.diagnostics[0].code == "L005" and "bitsandbytes" in caught.value.diagnostics[0].hint
+
+
+def test_qlora_smoke_run_on_cpu(dataset, tmp_path):
+    """QLoRA's code path (4-bit NF4 base through bitsandbytes, prepare_model_for_kbit_training,
+    bf16 compute) is the GPU's; bitsandbytes quantizes on CPU too, so CI runs it for two real
+    steps, and the fp16 adapter it writes loads onto the full-precision base for inference.
+
+    bitsandbytes lives outside the virtualenv (the Makefile puts it in ``.venv/qlora``), so the
+    run is a subprocess with that folder on PYTHONPATH; offline, so its import-time look for a hub
+    kernel fails at once."""
+    import os
+    import subprocess
+    import sys
+
+    import torch
+
+    site = Path(os.environ.get("BTGEN_QLORA_SITE", Path(sys.prefix) / "qlora"))
+    if not (site / "bitsandbytes").is_dir():
+        pytest.skip(f"bitsandbytes is not in {site} (make test installs it there)")
+    out = tmp_path / "qlora"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")]),
+           "HF_HUB_OFFLINE": "1", "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "2")}
+    run = subprocess.run([sys.executable, "-c", "import sys; from toolkit.cli import main; sys.exit(main())",
+                          "train", str(dataset / "train.jsonl"),
+                          "--out", str(out), "--qlora", "--batch-size", "1", "--effective-batch", "2",
+                          "--eval-samples", "1", "--eval-max-new-tokens", "8", "--max-steps", "2"],
+                         env=env, capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "QLoRA (4-bit NF4, bf16 compute) on cpu" in run.stderr and "step 2/2" in run.stderr
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    losses = [entry["loss"] for entry in log if "loss" in entry]
+    assert len(losses) == 2 and all(0 < loss < 20 for loss in losses)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["method"].startswith("QLoRA") and summary["test_data"].endswith("test.jsonl")
+    card = (out / "adapter" / "README.md").read_text()
+    assert "| method | QLoRA (4-bit NF4, bf16 compute) on cpu |" in card and "test.jsonl" in card
+    weights = out / "adapter" / "adapter_model.safetensors"
+    with safe_open(str(weights), "pt") as handle:
+        tensors = {k: handle.get_tensor(k) for k in handle.keys()}
+    assert {str(t.dtype) for t in tensors.values()} == {"torch.float16"}
+    # LoRA's B matrices start at zero: two steps moved them
+    assert any(float(t.abs().max()) > 0 for k, t in tensors.items() if "lora_B" in k)
+    loaded = load_model(adapter=str(out / "adapter"))  # in this process: no bitsandbytes
+    assert loaded.adapter == str(out / "adapter")
+    assert all(p.dtype == torch.float32 for p in loaded.model.parameters())
 
 
 def test_model_prompt_swaps_in_the_adapters_instruction():

@@ -19,7 +19,8 @@ def write_card(folder: Path, summary: dict) -> Path:
         *([f"| started from | the adapter `{cfg['init_adapter']}` (`--init-adapter`) |"] if cfg.get("init_adapter") else []),
         f"| training data | `{cfg['data']}` ({summary['train_examples']} examples, {summary['dropped']} left out "
         f"as longer than {summary['max_length']} tokens) |",
-        f"| test data | `{cfg.get('test') or '-'}` |",
+        # the split evaluated on: --test, or test.jsonl found beside the training file
+        f"| test data | `{summary.get('test_data') or cfg.get('test') or '-'}` |",
         f"| method | {summary['method']} |",
         f"| LoRA | r={cfg['r']}, alpha={cfg['alpha']}, dropout={cfg['dropout']}, targets {', '.join(cfg['targets'])} |",
         f"| trainable parameters | {summary['trainable_params']:,} |",

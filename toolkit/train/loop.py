@@ -2,8 +2,10 @@
 
 One command for both kinds of machine: on CPU the base model is trained in fp32 (or under bf16
 autocast with ``precision="bf16"``); with CUDA and bitsandbytes present the base model is loaded
-in 4-bit NF4 (QLoRA) with bf16 compute, unless ``qlora=False``. Gradient accumulation turns
-micro-batches of ``batch_size`` into the effective batch (``effective_batch``, 16 by default).
+in 4-bit NF4 (QLoRA) with bf16 compute, unless ``qlora=False``; ``qlora=True`` runs QLoRA on a
+CPU as well (slower there than bf16 LoRA, but the GPU's code path, so the tests can run it).
+Gradient accumulation turns micro-batches of ``batch_size`` into the effective batch
+(``effective_batch``, 16 by default).
 Examples are padded per micro-batch, so short trees cost short steps.
 
 What makes a CPU step affordable (measured on 2 cores, SmolLM2-135M, 4 x 576 tokens): bf16
@@ -70,7 +72,7 @@ class TrainConfig:
     eval_samples: int = 16
     eval_max_new_tokens: int = 384
     precision: str = "fp32"     # fp32 | bf16 (autocast); CUDA QLoRA computes in bf16
-    qlora: bool | None = None   # None: when CUDA and bitsandbytes are present
+    qlora: bool | None = None   # None: when CUDA and bitsandbytes are present; True: also on a CPU
     seed: int = 0
     resume: bool = True
     threads: int | None = None
@@ -133,7 +135,8 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
         kwargs["quantization_config"] = BitsAndBytesConfig(load_in_4bit=True, bnb_4bit_quant_type="nf4",
                                                            bnb_4bit_compute_dtype=torch.bfloat16,
                                                            bnb_4bit_use_double_quant=True)
-        kwargs["device_map"] = {"": 0}
+        # bitsandbytes quantizes on CPU too (0.46 and later), which is how CI tests this path
+        kwargs["device_map"] = {"": 0 if device == "cuda" else "cpu"}
     else:
         kwargs["dtype"] = torch.float32
     model = AutoModelForCausalLM.from_pretrained(base, **kwargs)
@@ -273,14 +276,16 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
                                hint="leave out --no-resume to continue that run, or choose another --out"))
     device = "cuda" if torch.cuda.is_available() else "cpu"
     qlora = config.qlora
-    if qlora is None:
+    if qlora is None:  # looked up, not imported: on a CPU importing bitsandbytes reaches for the hub
+        import importlib.util
+
+        qlora = device == "cuda" and importlib.util.find_spec("bitsandbytes") is not None
+    if qlora:
         try:
             import bitsandbytes  # noqa: F401
-            qlora = device == "cuda"
         except ImportError:
-            qlora = False
-    if qlora and device != "cuda":
-        raise BtgenError(error("L005", "QLoRA 4-bit needs a CUDA GPU", hint="leave out --qlora on a CPU"))
+            raise BtgenError(error("L005", "QLoRA 4-bit needs bitsandbytes",
+                                   hint="pip install bitsandbytes, or leave out --qlora")) from None
     random.seed(config.seed)
     torch.manual_seed(config.seed)
 
@@ -324,7 +329,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         scheduler.load_state_dict(torch.load(checkpoint / "scheduler.pt", weights_only=True))
         step, evaluations, train_seconds = state["step"], state.get("evaluations", []), state.get("train_seconds", 0.0)
         _say(progress, f"resuming {out} from {checkpoint.name} (step {step} of {total_steps})")
-    method = ("QLoRA (4-bit NF4, bf16 compute)" if qlora else
+    method = (f"QLoRA (4-bit NF4, bf16 compute) on {device}" if qlora else
               f"LoRA ({'bf16 autocast' if config.precision == 'bf16' else 'fp32'}) on {device}")
     _say(progress, f"training {base} with {method}: {len(examples)} examples ({dropped} longer than "
                    f"{max_length} tokens left out), {trainable / 1e6:.2f}M trainable parameters, "
@@ -434,6 +439,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         _say(progress, f"warning: the adapter is {size / 1e6:.1f} MB, over the 25 MB the repository ships")
     sps = train_seconds / step if step else 0.0
     summary = {"config": {**asdict(config), "targets": list(config.targets)}, "base": base, "method": method,
+               "test_data": test_path if test_records else None,
                "train_examples": len(examples), "dropped": dropped, "max_length": max_length,
                "trainable_params": trainable, "accumulation": accumulation,
                "effective_batch": config.batch_size * accumulation, "step": step, "total_steps": total_steps,
