@@ -121,6 +121,26 @@ def test_repair_answers_in_the_repair_form(generator):
     assert report.valid, (text, [d.format() for d in report.errors])
 
 
+def test_rerank_answers_with_the_candidate_that_uses_most_named_values(generator):
+    from toolkit.generators.coverage import coverage
+
+    with pytest.raises(BtgenError):
+        get_generator("btgenbot2", rerank="0")
+    ranked = get_generator("btgenbot2", max_new_tokens="64", rerank="3")
+    task = load_task("nav-medium-02")
+    request = request_for_task(task, seed=1, time_budget_s=BUDGET)
+    result = ranked.generate(request)
+    assert result.error is None and len(result.candidates) == 1
+    info = ranked.model_info["rerank"]
+    scores = info["scores"]
+    assert len(scores) == 3 and info["named"] == ["dock", "packing"]   # "from shelf A" is where it starts
+    assert info["chosen"] == scores.index(max(scores))                     # the greedy one wins ties
+    text = result.candidates[0].text
+    assert coverage(text, info["named"]) == max(scores)
+    report = validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names)))
+    assert report.valid, (text, [d.format() for d in report.errors])
+
+
 def test_unconstrained_decoding_runs(generator):
     free = get_generator("btgenbot2", constrained="false", max_new_tokens="32")
     request = request_for_task(load_task("nav-easy-01"), time_budget_s=BUDGET)

@@ -26,6 +26,10 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   since k greedy samples would be identical
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
                   follow; without it they are looked up in the shipped palettes
+``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
+                  candidate, decode the greedy one and ``N - 1`` samples and answer with the
+                  one that uses the most of the values the description names
+                  (:mod:`toolkit.generators.coverage`); the greedy one wins ties
 ================  =====================================================================
 
 Failures are recorded in the result (``L00x`` when the model cannot be loaded, ``R003`` when the
@@ -89,7 +93,7 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, **options):
+                 palette=None, dataflow=True, rerank=1, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -104,6 +108,9 @@ class BtgenBot2Generator(Generator):
             raise ValueError(f"dtype must be fp32 or bf16, not {dtype!r}")
         self.dtype = dtype
         self.sample_temperature = float(sample_temperature)
+        self.rerank = int(rerank)
+        if self.rerank < 1:
+            raise ValueError("rerank must be at least 1")
         self.model_info: dict = {}
         self._lock = threading.Lock()
         self.palette = None
@@ -147,11 +154,17 @@ class BtgenBot2Generator(Generator):
             temperature = float(request.temperature)
             if k > 1 and temperature <= 0:
                 temperature = self.sample_temperature
-            stats = decoder.sample(prompt_ids, k=k, grammar=grammar, actions=request.actions,
-                                   max_new_tokens=budget, temperature=temperature,
-                                   seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
-                                   dataflow=self.dataflow,
-                                   tree_id="Repair" if repair else "MainTree", child_rules=rules)
+            def decode(count: int, temp: float):
+                return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=request.actions,
+                                      max_new_tokens=budget, temperature=temp,
+                                      seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
+                                      dataflow=self.dataflow,
+                                      tree_id="Repair" if repair else "MainTree", child_rules=rules)
+
+            stats = decode(k, temperature)
+            reranked = None
+            if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
+                stats, reranked = self._rerank(stats, decode, request)
         candidates = []
         for sample in stats.samples:
             candidate = Candidate.from_text(sample.text, sample.seconds, prompt_tokens=stats.prompt_tokens,
@@ -166,10 +179,30 @@ class BtgenBot2Generator(Generator):
                                 "steps": [s.steps for s in stats.samples],
                                 "closed": [s.closed for s in stats.samples],
                                 "seconds": round(stats.seconds, 3)})
+        if reranked is not None:
+            self.model_info["rerank"] = reranked
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
         return GenerationResult(candidates, time.perf_counter() - started, error)
+
+    def _rerank(self, first, decode, request: GenerationRequest):
+        """``first`` (the request's own candidate) against ``rerank - 1`` sampled ones, by how many
+        of the description's named values each uses; the stats of the winner, with the time of both
+        decodes, and what was compared."""
+        from dataclasses import replace
+
+        from .coverage import coverage, named_values
+
+        more = decode(self.rerank - 1, self.sample_temperature)
+        pool = list(first.samples) + list(more.samples)
+        named = named_values(request.description, request.actions)
+        scores = [coverage(sample.text, named) for sample in pool]
+        best = max(range(len(pool)), key=lambda i: (scores[i], -i))
+        winner = replace(pool[best], seconds=first.seconds + more.seconds)
+        stats = replace(first, samples=[winner], seconds=first.seconds + more.seconds,
+                        timed_out=more.timed_out and best > 0)
+        return stats, {"named": named, "scores": scores, "chosen": best}
 
     def generate(self, request: GenerationRequest) -> GenerationResult:
         return self._answer(request, repair=False)

@@ -1,0 +1,104 @@
+"""Which of the world's names a task description says, and how many of them a tree uses.
+
+A small model's commonest mistake on the benchmark is a tree that stops short: of the 41
+trees the shipped adapter got wrong zero-shot, 26 leave out a value the operator named
+("drive from shelf A to the packing station" answered with ``MoveTo shelf_a`` alone),
+and none of the 11 it got right does. So when ``btgenbot2`` samples several candidates
+(``rerank``), the one that uses the most of the named values is the answer; the greedy
+candidate wins ties. Only the prompt is read: the description and the values its action
+list offers, never the task's goal.
+
+A value counts as named when one of its surface forms (:func:`toolkit.synth.words.value_forms`,
+"the packing station", "room 101") appears, or when all the words of its name appear close
+together in any order ("the red bin" for ``bin_red``, "the hallway's east end" does not:
+``hall`` is not ``hallway``), a letter or number right after the word before it ("shelf A").
+A place said only after "from", "off" or "out of" is where the robot starts, not named. A tree uses a value when a port or a loop queue carries it, or
+when a node's name contains it (``GoToDock`` uses ``dock``).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Iterable, Sequence
+
+_WORD = re.compile(r"[a-z0-9]+")
+_ARTICLES = ("the ", "a ", "an ")
+
+
+def _words(text: str) -> list[str]:
+    return _WORD.findall(text.casefold())
+
+
+def offered_values(actions: Sequence) -> list[str]:
+    """The world's names that the action list's world-bound ports take, in order, once each (an
+    enum's members are words like "red" or "any" that a description uses for other things)."""
+    from ..synth.words import WORLD_BOUND
+
+    seen: dict[str, None] = {}
+    for action in actions:
+        for port in getattr(action, "ports", ()) or ():
+            if getattr(port, "type", None) in WORLD_BOUND:
+                for value in getattr(port, "values", ()) or ():
+                    seen.setdefault(str(value), None)
+    return list(seen)
+
+
+#: words after which a place is where the robot starts, not where it should go
+_START = re.compile(r"\b(from|off|out of)\s+(\w+\s+){0,2}$")
+
+
+def says(description: str, value: str) -> bool:
+    """Whether ``description`` names ``value`` (see the module's rules)."""
+    from ..synth.words import value_forms
+
+    text = " ".join(_words(description))
+    words = text.split()
+    starts = []   # word indexes where a mention begins
+    for form in value_forms(value):
+        form = " ".join(_words(form))
+        for article in _ARTICLES:
+            if form.startswith(article):
+                form = form[len(article):]
+        if form:
+            starts += [len(text[:m.start()].split()) for m in re.finditer(rf"\b{re.escape(form)}\b", text)]
+    parts = [p for p in value.casefold().split("_") if p]
+    if parts and not (len(parts) == 1 and len(parts[0]) < 3):
+        # a letter or a number is said right after the word before it: "shelf a", "room 101"
+        pairs = {(parts[i - 1], parts[i]) for i in range(1, len(parts)) if len(parts[i]) == 1 or parts[i].isdigit()}
+        span = len(parts) + 1
+        for i, word in enumerate(words):
+            window = words[i:i + span]
+            if word in parts and set(parts) <= set(window) and \
+                    all(any(window[j:j + 2] == list(pair) for j in range(len(window) - 1)) for pair in pairs):
+                starts.append(i)
+    return any(not _START.search(" ".join(words[:i]) + " ") for i in starts)
+
+
+def named_values(description: str, actions: Sequence) -> list[str]:
+    """The offered values that ``description`` names."""
+    return [v for v in offered_values(actions) if says(description, v)]
+
+
+def used_values(tree: str, values: Iterable[str]) -> set[str]:
+    """Those of ``values`` the tree text uses: as an attribute value, a loop queue item, or in a node's name."""
+    attributes = set()
+    for value in re.findall(r'=\s*"([^"]*)"', tree):
+        attributes.add(value)
+        attributes.update(item for item in value.split(";") if item)
+    names = " ".join(re.findall(r"<\s*([A-Za-z_][\w.]*)", tree)).casefold()
+    used = set()
+    for value in values:
+        if value in attributes or (len(value) > 2 and value.casefold().replace("_", "") in names):
+            used.add(value)
+    return used
+
+
+def coverage(tree: str, named: Sequence[str]) -> int:
+    """How many of the ``named`` values the tree uses."""
+    return len(used_values(tree, named))
+
+
+def best_by_coverage(texts: Sequence[str], named: Sequence[str]) -> int:
+    """Index of the text that uses the most named values; the earliest wins a tie."""
+    scores = [coverage(text, named) for text in texts]
+    return max(range(len(texts)), key=lambda i: (scores[i], -i)) if texts else 0
