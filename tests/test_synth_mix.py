@@ -11,7 +11,7 @@ from toolkit.cli import main
 from toolkit.errors import BtgenError
 from toolkit.generators.base import GenerationRequest, action_specs
 from toolkit.generators.prompt import COMPACT_INSTRUCTION, REPAIR_INSTRUCTION, alpaca_input, render_prompt
-from toolkit.synth.mix import build_mix, one_shot_record, recovery_record, repair_record
+from toolkit.synth.mix import PERSISTENT_REASONS, build_mix, one_shot_record, recovery_record, repair_record
 from toolkit.synth.pipeline import shipped_palette
 from toolkit.train.data import prompt_text
 from toolkit.tree.parse import parse_document
@@ -96,7 +96,9 @@ def test_recovery_record_takes_a_fallback_away_and_answers_with_it():
                                 '<MoveTo location="door_a_west"/>')
     assert parse_document(current) == parse_document(doc(bare))
     failure = json.loads(new["input"].split("### Failure:\n")[1])
-    assert failure["node"] == "MoveTo" and failure["ports"] == {"location": "door_a_west"} and failure["reason"]
+    assert failure["node"] == "MoveTo" and failure["ports"] == {"location": "door_a_west"}
+    # a failure no retry gets past, said as the simulator says it
+    assert failure["reason"] in [r.format(location="door_a_west") for r in PERSISTENT_REASONS["MoveTo"]]
     # the answer is the author's fallback: spliced in at the failing leaf, it gives back the original tree
     assert valid_repair(new["output"]) == parse_document(rec["output"]).trees[0].children[0].children[1]
     assert prompt_text(new) == render_prompt(request_for(rec, kind="repair", tree=current, failure=failure))
@@ -154,3 +156,20 @@ def test_mix_command_writes_the_file_and_reports_user_errors(tmp_path, capsys):
     with pytest.raises(BtgenError) as caught:
         build_mix(train, repairs=-1, one_shot=0)
     assert caught.value.diagnostics[0].code == "U001"
+
+
+def test_persistent_reasons_are_the_simulators_words():
+    """The recovery records' failure reasons must read like what the runtime validator sends from
+    the simulator, or the model learns phrases it never sees at run time: every fixed part of each
+    reason is in the simulator's source."""
+    import re
+    from pathlib import Path
+
+    import toolkit.sim
+
+    source = " ".join(p.read_text() for p in Path(toolkit.sim.__file__).parent.rglob("*.py"))
+    for reasons in PERSISTENT_REASONS.values():
+        for reason in reasons:
+            for part in re.split(r"\{\w+\}|\d+(?:\.\d+)?|\bdock\b", reason):  # ports, numbers, the dock
+                for piece in (p.strip(" :") for p in part.split(": ")):
+                    assert len(piece) < 4 or piece in source, (reason, piece)

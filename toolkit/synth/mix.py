@@ -55,8 +55,24 @@ REASONS: dict[str, tuple[str, ...]] = {
 }
 
 
-def _reason(name: str, ports: dict, rng: random.Random) -> str | None:
-    options = REASONS.get(name)
+#: failures a retry cannot get past, in the simulator's own words (``toolkit/sim``), for recovery
+#: records: the tree's fallback is the answer because the first way is shut, not because it slipped
+PERSISTENT_REASONS: dict[str, tuple[str, ...]] = {
+    "Pick": ("{object} is not on the table (not found)",),
+    "Place": ("{target} is full",),
+    "Stack": ("{on} is not on the table (not found)",),
+    "DetectObject": ("no matching object in view",),
+    "MoveTo": ("no path to {location}: no path: every way to the goal is blocked in the costmap",
+               "no path to {location}: the planner failed (planner_failure fault)",
+               "path blocked 1.8 m ahead: corridor 2 is blocked"),
+    "GoToDock": ("no path to dock: the planner failed (planner_failure fault)",),
+    "FollowPath": ("path blocked 1.8 m ahead: corridor 2 is blocked",),
+    "OpenDoor": ("door {door} is jammed",),
+}
+
+
+def _reason(name: str, ports: dict, rng: random.Random, table: dict[str, tuple[str, ...]] = REASONS) -> str | None:
+    options = table.get(name)
     if not options:
         return None
     try:
@@ -167,7 +183,7 @@ def recovery_record(record: dict, palette, rng: random.Random) -> dict | None:
         leaf = recovery.children[0]
         siblings[path[-1]] = leaf
         failure = _escaping_failure(ablated, palette, lambda node, leaf=leaf: node.element is leaf,
-                                    _reason(leaf.type_id, leaf.port_attributes(), rng))
+                                    _reason(leaf.type_id, leaf.port_attributes(), rng, PERSISTENT_REASONS))
         if failure is None:
             continue
         return {**record, "instruction": REPAIR_INSTRUCTION,
