@@ -77,3 +77,31 @@ def test_a_start_position_is_not_named():
     assert not says("Take the robot off the dock and over to the packing station", "dock")
     assert says("Take the robot off the dock and over to the packing station", "packing")
     assert says("Drive from shelf A to the dock, then back to shelf A", "shelf_a")   # also a destination
+
+
+def test_rerank_skips_sampling_when_the_greedy_tree_is_complete_and_drops_cut_off_samples():
+    """The generator's choice, with the decoder replaced by canned samples (the model-backed
+    run is in tests/test_model_generate.py)."""
+    from toolkit.generators.btgenbot2 import BtgenBot2Generator
+    from toolkit.model.decode import DecodeStats, Sample
+
+    request = request_for_task(load_task("nav-medium-02"))   # names the dock and the packing station
+    short = Sample('<MoveTo location="shelf_a"/>', tokens=5, seconds=1.0)
+    full = Sample('<GoToDock/><MoveTo location="packing"/>', tokens=9, seconds=2.0)
+    cut = Sample('<GoToDock/><MoveTo location="packing"/><MoveTo', tokens=12, seconds=2.0, finished=False)
+    drawn = []
+
+    def decode(count, temperature):
+        drawn.append((count, temperature))
+        return DecodeStats(seconds=3.0, samples=[cut, full, short][:count])
+
+    generator = BtgenBot2Generator(rerank=4)
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[short]), decode, request)
+    assert drawn == [(3, 0.7)] and info["scores"] == [0, 2, 0] and info["chosen"] == 1
+    assert stats.samples[0].text == full.text and stats.seconds == stats.samples[0].seconds == 4.0
+    drawn.clear()
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[full]), decode, request)
+    assert drawn == [] and info == {"named": ["dock", "packing"], "scores": [2], "chosen": 0}
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[short]),
+                                    lambda c, t: DecodeStats(seconds=1.0, samples=[short, short]), request)
+    assert info["chosen"] == 0 and stats.samples[0].text == short.text   # ties go to the greedy tree

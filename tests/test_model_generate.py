@@ -133,8 +133,10 @@ def test_rerank_answers_with_the_candidate_that_uses_most_named_values(generator
     assert result.error is None and len(result.candidates) == 1
     info = ranked.model_info["rerank"]
     scores = info["scores"]
-    assert len(scores) == 3 and info["named"] == ["dock", "packing"]   # "from shelf A" is where it starts
-    assert info["chosen"] == scores.index(max(scores))                     # the greedy one wins ties
+    assert info["named"] == ["dock", "packing"]          # "from shelf A" is where the robot starts
+    # samples were drawn only if the greedy tree left a named value out
+    assert len(scores) == 3 if scores[0] < 2 else scores == [2]
+    assert info["chosen"] == scores.index(max(scores))   # the greedy one wins ties
     text = result.candidates[0].text
     assert coverage(text, info["named"]) == max(scores)
     report = validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names)))

@@ -27,9 +27,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
                   follow; without it they are looked up in the shipped palettes
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
-                  candidate, decode the greedy one and ``N - 1`` samples and answer with the
-                  one that uses the most of the values the description names
-                  (:mod:`toolkit.generators.coverage`); the greedy one wins ties
+                  candidate, decode the greedy one and, unless it uses every value the
+                  description names, ``N - 1`` samples, and answer with the one that uses the
+                  most (:mod:`toolkit.generators.coverage`); the greedy one wins ties
 ================  =====================================================================
 
 Failures are recorded in the result (``L00x`` when the model cannot be loaded, ``R003`` when the
@@ -189,19 +189,23 @@ class BtgenBot2Generator(Generator):
     def _rerank(self, first, decode, request: GenerationRequest):
         """``first`` (the request's own candidate) against ``rerank - 1`` sampled ones, by how many
         of the description's named values each uses; the stats of the winner, with the time of both
-        decodes, and what was compared."""
+        decodes, and what was compared. No samples are drawn when the first candidate already uses
+        every named value (none could score higher), and a sample cut off by the deadline is
+        left out."""
         from dataclasses import replace
 
         from .coverage import coverage, named_values
 
-        more = decode(self.rerank - 1, self.sample_temperature)
-        pool = list(first.samples) + list(more.samples)
         named = named_values(request.description, request.actions)
-        scores = [coverage(sample.text, named) for sample in pool]
+        scores = [coverage(sample.text, named) for sample in first.samples]
+        if scores[0] >= len(named):
+            return first, {"named": named, "scores": scores, "chosen": 0}
+        more = decode(self.rerank - 1, self.sample_temperature)
+        pool = list(first.samples) + [sample for sample in more.samples if sample.finished]
+        scores += [coverage(sample.text, named) for sample in pool[1:]]
         best = max(range(len(pool)), key=lambda i: (scores[i], -i))
-        winner = replace(pool[best], seconds=first.seconds + more.seconds)
-        stats = replace(first, samples=[winner], seconds=first.seconds + more.seconds,
-                        timed_out=more.timed_out and best > 0)
+        seconds = first.seconds + more.seconds
+        stats = replace(first, samples=[replace(pool[best], seconds=seconds)], seconds=seconds)
         return stats, {"named": named, "scores": scores, "chosen": best}
 
     def generate(self, request: GenerationRequest) -> GenerationResult:
