@@ -6,7 +6,9 @@ trees the shipped adapter got wrong zero-shot, 26 leave out a value the operator
 and none of the 11 it got right does. So when ``btgenbot2`` samples several candidates
 (``rerank``), the one that uses the most of the named values is the answer; the greedy
 candidate wins ties. Only the prompt is read: the description and the values its action
-list offers, never the task's goal.
+list offers, never the task's goal. Measured on the benchmark it changed 19 of the shipped
+adapter's 52 trees and no task's outcome (the fuller trees were wrong elsewhere), so
+``rerank`` is off by default.
 
 A value counts as named when one of its surface forms (:func:`toolkit.synth.words.value_forms`,
 "the packing station", "room 101") appears, or when all the words of its name appear close
