@@ -1,12 +1,12 @@
 """Which of the world's names a task description says, and how many of them a tree uses.
 
 A small model's commonest mistake on the benchmark is a tree that stops short: of the 41
-trees the shipped adapter got wrong zero-shot, 26 leave out a value the operator named
+trees the stage-2 adapter got wrong zero-shot, 26 leave out a value the operator named
 ("drive from shelf A to the packing station" answered with ``MoveTo shelf_a`` alone),
 and none of the 11 it got right does. So when ``btgenbot2`` samples several candidates
 (``rerank``), the one that uses the most of the named values is the answer; the greedy
 candidate wins ties. Only the prompt is read: the description and the values its action
-list offers, never the task's goal. Measured on the benchmark it changed 19 of the shipped
+list offers, never the task's goal. Measured on the benchmark it changed 19 of the stage-2
 adapter's 52 trees and no task's outcome (the fuller trees were wrong elsewhere), so
 ``rerank`` is off by default.
 
