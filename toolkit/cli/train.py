@@ -57,8 +57,8 @@ def register(subparsers) -> None:
     parser.add_argument("--precision", choices=("fp32", "bf16"), default="fp32",
                         help="CPU: fp32 (default) or bf16 autocast")
     parser.add_argument("--qlora", dest="qlora", action="store_true", default=None,
-                        help="QLoRA 4-bit (needs bitsandbytes; also runs on a CPU, slower than bf16 "
-                             "there); default: with CUDA and bitsandbytes present")
+                        help="QLoRA 4-bit (needs bitsandbytes; also runs on a CPU, to test the path); "
+                             "default: with CUDA and bitsandbytes present")
     parser.add_argument("--no-qlora", dest="qlora", action="store_false", help="plain LoRA even on a GPU")
     parser.add_argument("--no-resume", dest="resume", action="store_false",
                         help="refuse to continue a run folder that holds checkpoints")

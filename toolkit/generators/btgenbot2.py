@@ -194,7 +194,7 @@ class BtgenBot2Generator(Generator):
         left out."""
         from dataclasses import replace
 
-        from .coverage import coverage, named_values
+        from .coverage import best_by_coverage, coverage, named_values
 
         named = named_values(request.description, request.actions)
         scores = [coverage(sample.text, named) for sample in first.samples]
@@ -203,7 +203,7 @@ class BtgenBot2Generator(Generator):
         more = decode(self.rerank - 1, self.sample_temperature)
         pool = list(first.samples) + [sample for sample in more.samples if sample.finished]
         scores += [coverage(sample.text, named) for sample in pool[1:]]
-        best = max(range(len(pool)), key=lambda i: (scores[i], -i))
+        best = best_by_coverage([sample.text for sample in pool], named)
         seconds = first.seconds + more.seconds
         stats = replace(first, samples=[replace(pool[best], seconds=seconds)], seconds=seconds)
         return stats, {"named": named, "scores": scores, "chosen": best}

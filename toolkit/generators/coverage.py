@@ -14,8 +14,9 @@ A value counts as named when one of its surface forms (:func:`toolkit.synth.word
 "the packing station", "room 101") appears, or when all the words of its name appear close
 together in any order ("the red bin" for ``bin_red``, "the hallway's east end" does not:
 ``hall`` is not ``hallway``), a letter or number right after the word before it ("shelf A").
-A place said only after "from", "off" or "out of" is where the robot starts, not named. A tree uses a value when a port or a loop queue carries it, or
-when a node's name contains it (``GoToDock`` uses ``dock``).
+A place said only after "from", "off" or "out of" is where the robot starts, not named. A tree
+uses a value when a port or a loop queue carries it, or when a node's name contains it
+(``GoToDock`` uses ``dock``).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 One command for both kinds of machine: on CPU the base model is trained in fp32 (or under bf16
 autocast with ``precision="bf16"``); with CUDA and bitsandbytes present the base model is loaded
 in 4-bit NF4 (QLoRA) with bf16 compute, unless ``qlora=False``; ``qlora=True`` runs QLoRA on a
-CPU as well (slower there than bf16 LoRA, but the GPU's code path, so the tests can run it).
+CPU as well (the GPU's code path, so the tests can run it; bf16 LoRA stays the CPU's recipe).
 Gradient accumulation turns micro-batches of ``batch_size`` into the effective batch
 (``effective_batch``, 16 by default).
 Examples are padded per micro-batch, so short trees cost short steps.
@@ -275,17 +275,15 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         raise BtgenError(error("L005", f"{out} already holds checkpoints",
                                hint="leave out --no-resume to continue that run, or choose another --out"))
     device = "cuda" if torch.cuda.is_available() else "cpu"
-    qlora = config.qlora
-    if qlora is None:  # looked up, not imported: on a CPU importing bitsandbytes reaches for the hub
-        import importlib.util
+    # looked up, not imported: on a CPU importing bitsandbytes reaches for the hub (transformers
+    # imports it when it loads the 4-bit model)
+    import importlib.util
 
-        qlora = device == "cuda" and importlib.util.find_spec("bitsandbytes") is not None
-    if qlora:
-        try:
-            import bitsandbytes  # noqa: F401
-        except ImportError:
-            raise BtgenError(error("L005", "QLoRA 4-bit needs bitsandbytes",
-                                   hint="pip install bitsandbytes, or leave out --qlora")) from None
+    have_bitsandbytes = importlib.util.find_spec("bitsandbytes") is not None
+    qlora = device == "cuda" and have_bitsandbytes if config.qlora is None else config.qlora
+    if qlora and not have_bitsandbytes:
+        raise BtgenError(error("L005", "QLoRA 4-bit needs bitsandbytes",
+                               hint="pip install bitsandbytes, or leave out --qlora"))
     random.seed(config.seed)
     torch.manual_seed(config.seed)
 
