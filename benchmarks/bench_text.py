@@ -3,14 +3,17 @@
 For each of the first ``--limit`` records of the test split, the model (``--adapter``, default
 the shipped one) answers the record's prompt once with grammar-constrained greedy decoding
 (the grammar compiled from the record's own action list, as ``btgen serve`` does for a prompt)
-and, unless ``--no-free``, once unconstrained. The answers are scored against the record's tree
+and, unless ``--no-free``, once unconstrained; with ``--speculate N`` once more constrained
+with prompt-lookup drafts of up to N tokens per forward pass (greedy decoding's own answer in
+fewer passes: the run counts the answers that differ from the constrained ones). The answers are scored against the record's tree
 with :func:`toolkit.synth.textmetrics.evaluate` (ROUGE-1/2/L/Lsum, corpus BLEU, node-type F1,
 tree edit distance); latency per tree and tokens per second are printed beside them. The
 BTGenBot-2 paper reports ROUGE 82.2 and BLEU 74.8 on its own held-out split.
 
 Usage::
 
-    python benchmarks/bench_text.py [--limit 60] [--adapter DIR] [--predictions out.jsonl] [--json out.json]
+    python benchmarks/bench_text.py [--limit 60] [--adapter DIR] [--speculate 8] [--no-free]
+                                    [--predictions out.jsonl] [--json out.json]
 
 Predictions are written as JSONL (``id``, ``output``, ``mode``) so that ``btgen eval-text`` can
 score them again.
@@ -42,6 +45,8 @@ def main(argv=None) -> int:
     parser.add_argument("--adapter", help="adapter folder (default: the shipped one; 'none' for the base model)")
     parser.add_argument("--max-new-tokens", type=int, default=512)
     parser.add_argument("--no-free", action="store_true", help="skip the unconstrained answers")
+    parser.add_argument("--speculate", type=int, default=0, metavar="N",
+                        help="also decode constrained with drafts of up to N tokens (mode 'speculative')")
     parser.add_argument("--predictions", metavar="OUT.jsonl")
     parser.add_argument("--json", metavar="OUT.json")
     args = parser.parse_args(argv)
@@ -49,16 +54,18 @@ def main(argv=None) -> int:
     records = read_jsonl(args.test, limit=args.limit)
     loaded, decoder = shared_decoder(None, args.adapter, "fp32")
     print(f"model: {loaded.describe()}; {len(records)} test records", file=sys.stderr)
-    modes = ["constrained"] + ([] if args.no_free else ["free"])
-    rows = {m: {"texts": [], "latency": [], "tokens": 0, "decode_s": 0.0} for m in modes}
+    modes = ["constrained"] + ([] if args.no_free else ["free"]) + (["speculative"] if args.speculate else [])
+    rows = {m: {"texts": [], "latency": [], "tokens": 0, "decode_s": 0.0, "steps": 0, "drafted": 0, "accepted": 0}
+            for m in modes}
     lines = []
     for number, record in enumerate(records, 1):
         request = request_from_prompt(prompt_text(record))
         ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
         for mode in modes:
-            grammar = decoder.compiled(request.actions) if mode == "constrained" and request.actions else None
+            grammar = decoder.compiled(request.actions) if mode != "free" and request.actions else None
             t0 = time.perf_counter()
-            stats = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=args.max_new_tokens)
+            stats = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=args.max_new_tokens,
+                                   speculate=args.speculate if mode == "speculative" else 0)
             took = time.perf_counter() - t0
             sample = stats.samples[0]
             row = rows[mode]
@@ -66,6 +73,9 @@ def main(argv=None) -> int:
             row["latency"].append(took)
             row["tokens"] += sample.tokens
             row["decode_s"] += stats.seconds - stats.prefill_seconds
+            row["steps"] += sample.steps
+            row["drafted"] += sample.drafted
+            row["accepted"] += sample.accepted
             lines.append({"id": record.get("id"), "mode": mode, "output": sample.text})
         if number % 10 == 0 or number == len(records):
             print(f"  {number}/{len(records)} records", file=sys.stderr)
@@ -73,16 +83,25 @@ def main(argv=None) -> int:
     table = {}
     print(f"\n{len(records)} records of {args.test}; paper: ROUGE 82.2, BLEU 74.8")
     print(f"{'mode':<12} {'ROUGE-1':>8} {'ROUGE-2':>8} {'ROUGE-L':>8} {'BLEU':>6} {'node F1':>8} {'TED':>6} "
-          f"{'median s':>9} {'p90 s':>6} {'tok/s':>6}")
+          f"{'median s':>9} {'p90 s':>6} {'tok/s':>6} {'passes':>7} {'x constr':>8}")
     for mode in modes:
         row = rows[mode]
         metrics = evaluate(row["texts"], references)
         rate = row["tokens"] / row["decode_s"] if row["decode_s"] else 0.0
-        table[mode] = {"metrics": metrics, "median_s": statistics.median(row["latency"]),
-                       "p90_s": p90(row["latency"]), "tokens_per_s": rate}
+        median = statistics.median(row["latency"])
+        base = statistics.median(rows["constrained"]["latency"])
+        table[mode] = {"metrics": metrics, "median_s": median, "p90_s": p90(row["latency"]), "tokens_per_s": rate,
+                       "forward_passes": row["steps"], "median_vs_constrained": median / base if base else None}
         print(f"{mode:<12} {metrics['rouge1']:8.1f} {metrics['rouge2']:8.1f} {metrics['rougeL']:8.1f} "
               f"{metrics['bleu']:6.1f} {metrics['node_type_f1']:8.1f} {metrics['tree_edit_distance']:6.1f} "
-              f"{table[mode]['median_s']:9.2f} {table[mode]['p90_s']:6.2f} {rate:6.1f}")
+              f"{median:9.2f} {table[mode]['p90_s']:6.2f} {rate:6.1f} {row['steps']:7d} {median / base:8.2f}")
+    if args.speculate:
+        row = rows["speculative"]
+        differ = sum(a != b for a, b in zip(row["texts"], rows["constrained"]["texts"]))
+        table["speculative"].update(drafted=row["drafted"], accepted=row["accepted"], differing_answers=differ)
+        print(f"speculative: {row['accepted']} of {row['drafted']} draft tokens kept "
+              f"({100 * row['accepted'] / max(1, row['drafted']):.0f}%), {differ} of {len(records)} answers "
+              f"differ from the constrained ones")
     if args.predictions:
         Path(args.predictions).write_text("".join(json.dumps(line) + "\n" for line in lines), encoding="utf-8")
     if args.json:

@@ -160,3 +160,25 @@ def test_cli_generates_from_a_description(capsys, generator):
     assert out.lstrip().startswith('<root BTCPP_format="4">') and out.rstrip().endswith("</root>")
     assert "valid" in err and "model: SmolLM2-135M-Instruct" in err
     assert main(["generate", "Drive somewhere"]) == 2  # a description needs --palette
+
+
+@pytest.mark.parametrize("budget", [160, 72])
+def test_speculative_decoding_writes_the_greedy_answer_in_fewer_passes(generator, budget):
+    """Drafts only save forward passes: the answer is greedy decoding's own, also when the closing
+    reserve cuts the tree short (a budget of 72 tokens for a tree of about 160)."""
+    from toolkit.generators.btgenbot2 import model_prompt
+
+    loaded, decoder = generator.decoder()
+    request = request_for_task(load_task("manip-hard-04"))
+    ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    grammar = decoder.compiled(request.actions)
+    plain, drafted = (decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=budget,
+                                     speculate=size).samples[0] for size in (0, 8))
+    assert drafted.text == plain.text and drafted.tokens == plain.tokens
+    assert drafted.closed == plain.closed == (budget < 100)
+    assert plain.drafted == plain.accepted == 0
+    assert 0 < drafted.accepted <= drafted.drafted
+    assert drafted.steps < plain.steps
+    report = validate_text(drafted.text, bound(load_task("manip-hard-04")),
+                           options=ValidationOptions(actions=frozenset(request.action_names)))
+    assert report.valid, (drafted.text, [d.format() for d in report.errors])

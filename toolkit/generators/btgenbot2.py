@@ -20,6 +20,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   it is closed to a valid document (``closed`` in ``model_info``)
 ``dtype``         ``fp32`` (default) or ``bf16``
 ``jump_forward``  ``true`` (default): tokens the grammar forces go in with the next forward pass
+``speculate``     ``N`` draft tokens per forward pass for a greedy single answer (prompt lookup,
+                  checked by the same pass: the answer does not change, the passes get fewer;
+                  ``0`` turns it off; default 0)
 ``dataflow``      ``true`` (default): an input port's ``{key}`` must be a key an earlier element's
                   output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
 ``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
@@ -93,7 +96,7 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, rerank=1, **options):
+                 palette=None, dataflow=True, rerank=1, speculate=0, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -109,6 +112,9 @@ class BtgenBot2Generator(Generator):
         self.dtype = dtype
         self.sample_temperature = float(sample_temperature)
         self.rerank = int(rerank)
+        self.speculate = int(speculate)
+        if self.speculate < 0:
+            raise ValueError("speculate must be 0 (off) or a number of draft tokens")
         if self.rerank < 1:
             raise ValueError("rerank must be at least 1")
         self.model_info: dict = {}
@@ -158,7 +164,7 @@ class BtgenBot2Generator(Generator):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=request.actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
-                                      dataflow=self.dataflow,
+                                      dataflow=self.dataflow, speculate=self.speculate,
                                       tree_id="Repair" if repair else "MainTree", child_rules=rules)
 
             stats = decode(k, temperature)

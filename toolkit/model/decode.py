@@ -10,6 +10,13 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   accepted at once and fed with the chosen token in the same forward pass, so they cost no
   sequential step. With k samples the rows advance in lockstep in one batch (one forward pass
   for all rows); jump-forward is then skipped, because rows would need different lengths.
+  With ``speculate`` (greedy, one sample) the pass also carries a draft: the tokens that
+  followed the latest earlier occurrence of the last few tokens, in the prompt or the answer so
+  far (prompt lookup; trees repeat names, values and closing tags). The grammar walks the draft
+  as far as it allows; one forward pass scores every position, the longest prefix that greedy
+  decoding would have chosen itself (same mask, same pointer rule) is kept, and the matcher and
+  the KV cache are rolled back over the rest, so the answer is the one decoding without a draft
+  writes, in fewer sequential passes.
   With ``dataflow`` (the default for main trees) :class:`~toolkit.model.dataflow.PointerGuard`
   then narrows the mask inside an input port's value to pointers to keys written earlier;
 * unconstrained: plain sampling, stopping at the end-of-sequence token or after ``</root>``.
@@ -35,6 +42,8 @@ class Sample:
     text: str
     tokens: int              # completion tokens (chosen + forced)
     forced: int = 0          # tokens accepted by jump-forward without a step of their own
+    drafted: int = 0         # draft tokens offered to a forward pass (speculate)
+    accepted: int = 0        # draft tokens kept: greedy decoding chose them itself
     steps: int = 0           # forward passes after the prompt
     seconds: float = 0.0
     closed: bool = False     # the token budget ran out and the closer finished the document
@@ -114,9 +123,11 @@ class Decoder:
     def sample(self, prompt_ids: list[int], k: int = 1, grammar=None, actions=(), max_new_tokens: int = 512,
                temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
                deadline: float | None = None, tree_id: str = "MainTree",
-               child_rules: dict | None = None, dataflow: bool = True) -> DecodeStats:
+               child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
+        ``speculate``: up to this many draft tokens per forward pass (prompt lookup; used for one
+        constrained greedy sample with jump-forward, ignored otherwise).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -129,6 +140,8 @@ class Decoder:
             child_rules = child_rules_for(actions)
         k = max(1, int(k))
         jump = jump_forward and grammar is not None and k == 1
+        draft_size = int(speculate) if jump and not (temperature and temperature > 0) else 0
+        drafted = accepted = 0
         matchers = [xgr.GrammarMatcher(grammar, terminate_without_stop_token=True) for _ in range(k)] \
             if grammar is not None else None
         bitmask = xgr.allocate_token_bitmask(k, self.vocab_size) if grammar is not None else None
@@ -174,7 +187,7 @@ class Decoder:
                     if ports:
                         for i in range(k):
                             if not done[i]:
-                                self._guard_pointers(logits, i, rows[i], ports)
+                                self._apply_pointer_rule(logits, i, self._pointer_rule(rows[i], ports))
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
                     if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
@@ -227,21 +240,108 @@ class Decoder:
                         row_seconds[i] = time.perf_counter() - started
                 if all(done):
                     break
-                # every row feeds one token, except k == 1 with jump-forward (several)
-                out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=1)
+                draft = None
+                limit = max_new_tokens - self.reserve
+                if draft_size and len(rows[0]) + draft_size < limit:
+                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), ports, draft_size, limit)
+                    feed[0] += draft.tokens
+                    drafted += len(draft.checks)
+                # every row feeds one token, except k == 1 with jump-forward (several) and a draft
+                scored = len(draft.tokens) + 1 if draft and draft.checks else 1  # from the draft's eve on
+                out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=scored)
                 past = out.cache
                 logits = out.logits[:, -1, :].float()
+                if draft:
+                    start = len(feed[0]) - len(draft.tokens)  # where the draft begins in this pass
+                    kept = self._verify(out.logits[0], draft)
+                    accepted += sum(1 for at, _, _ in draft.checks if at < kept)
+                    forced[0] += sum(draft.forced[:kept])
+                    if kept < len(draft.tokens):  # go on from the first refused position
+                        matchers[0].rollback(len(draft.tokens) - kept)
+                        del rows[0][len(rows[0]) - (len(draft.tokens) - kept):]
+                        past.crop(kept - len(draft.tokens))  # this transformers crops by a negative count
+                        logits = out.logits[:, kept, :].float()
+                    if matchers[0].is_completed() or matchers[0].is_terminated():
+                        done[0] = finished[0] = True
+                    elif len(rows[0]) >= limit:  # forced tokens reached the closing reserve, as in a plain step
+                        done[0], finished[0], closed[0], suffix[0] = self._try_close(
+                            rows[0], matchers[0], actions, len(rows[0]) >= max_new_tokens, tree_id, child_rules)
+                    if done[0]:
+                        row_seconds[0] = time.perf_counter() - started
         stats.seconds = time.perf_counter() - started
         for i in range(k):
             text = self.tokenizer.decode(rows[i], skip_special_tokens=True) + suffix[i]
             stats.samples.append(Sample(text=text, tokens=len(rows[i]), forced=forced[i], steps=steps[i],
                                         seconds=row_seconds[i] or stats.seconds, closed=closed[i],
-                                        finished=finished[i] or closed[i]))
+                                        finished=finished[i] or closed[i],
+                                        drafted=drafted if i == 0 else 0, accepted=accepted if i == 0 else 0))
         return stats
 
-    def _guard_pointers(self, logits, i: int, row: list[int], ports: dict) -> None:
-        """Narrow row ``i``'s logits as :meth:`PointerGuard.rule` says, unless that leaves no token."""
-        rule = self.pointer_guard.rule(self.tokenizer.decode(row, skip_special_tokens=True), ports)
+    # ------------------------------------------------------------------ speculation
+    def _draft(self, matcher, row: list[int], prompt_ids: list[int], ports, size: int, limit: int) -> "_Draft":
+        """Walk ``matcher`` (and ``row``) through a prompt-lookup draft as far as the grammar allows.
+
+        Each draft token is followed by the tokens the grammar then forces; the walk stops there,
+        at the closing reserve (``limit`` tokens) and at the end of the document. For each draft
+        token the mask and pointer rule in force before it are kept, for :meth:`_verify`."""
+        draft = _Draft()
+        for token in lookup_draft(prompt_ids + row, size):
+            if len(row) >= limit or matcher.is_completed() or matcher.is_terminated():
+                break
+            mask = self._mask_buffer(len(draft.checks))
+            matcher.fill_next_token_bitmask(mask, 0)
+            word, bit = divmod(token, 32)
+            if not (int(mask[0, word]) >> bit) & 1:
+                break
+            rule = self._pointer_rule(row, ports) if ports else None
+            if rule is not None and rule[1] and (token in rule[1]) != (rule[0] == "only"):
+                break  # the pointer guard would refuse it
+            matcher.accept_token(token)
+            draft.checks.append((len(draft.tokens), mask, rule))
+            draft.tokens.append(token)
+            draft.forced.append(0)
+            row.append(token)
+            extra = [] if matcher.is_completed() else matcher.find_jump_forward_tokens()
+            for t in extra:
+                matcher.accept_token(t)
+            draft.tokens.extend(extra)
+            draft.forced.extend([1] * len(extra))
+            row.extend(extra)
+            if extra:
+                break  # the lookup's continuation was found for a text without them
+        return draft
+
+    def _mask_buffer(self, index: int):
+        import xgrammar as xgr
+
+        buffers = self.__dict__.setdefault("_draft_masks", [])
+        while len(buffers) <= index:
+            buffers.append(xgr.allocate_token_bitmask(1, self.vocab_size))
+        return buffers[index]
+
+    def _verify(self, logits, draft: "_Draft") -> int:
+        """How many of ``draft.tokens`` greedy decoding keeps: ``logits[j]`` (the pass's logits from
+        the position before the draft on) scores draft position ``j``; a draft token is kept when it
+        is the argmax there under the mask and pointer rule it was drafted with."""
+        import torch
+        import xgrammar as xgr
+
+        for at, mask, rule in draft.checks:
+            scores = logits[at].unsqueeze(0).float().clone()
+            xgr.apply_token_bitmask_inplace(scores, mask)
+            if rule is not None:
+                self._apply_pointer_rule(scores, 0, rule)
+            if int(torch.argmax(scores[0])) != draft.tokens[at]:
+                return at
+        return len(draft.tokens)
+
+    # ------------------------------------------------------------------ pointer guard
+    def _pointer_rule(self, row: list[int], ports: dict):
+        """:meth:`PointerGuard.rule` for the text of ``row``."""
+        return self.pointer_guard.rule(self.tokenizer.decode(row, skip_special_tokens=True), ports)
+
+    def _apply_pointer_rule(self, logits, i: int, rule) -> None:
+        """Narrow row ``i``'s logits as ``rule`` says, unless that leaves no token."""
         if rule is None:
             return
         mode, ids = rule
@@ -268,3 +368,26 @@ class Decoder:
         if probe.accept_string(suffix) and probe.is_completed():
             return True, True, True, suffix
         return (True, False, True, suffix) if hard else (False, False, False, "")
+
+
+@dataclass
+class _Draft:
+    """Tokens fed after a step's own ones: draft tokens, each followed by the tokens it forces."""
+
+    tokens: list[int] = field(default_factory=list)
+    forced: list[int] = field(default_factory=list)   # 1 where ``tokens`` holds a forced token
+    checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule)
+
+
+def lookup_draft(context: list[int], size: int, longest: int = 4) -> list[int]:
+    """Up to ``size`` tokens that followed the latest earlier occurrence of ``context``'s last
+    ``longest`` (down to 1) tokens: prompt lookup, the draft of speculative decoding that needs
+    no second model. Empty when the tail has not occurred before."""
+    end = len(context)
+    for n in range(min(longest, end - 1), 0, -1):
+        tail = context[end - n:]
+        first = tail[0]
+        for start in range(end - n - 1, -1, -1):
+            if context[start] == first and context[start:start + n] == tail:
+                return context[start + n:start + n + size]
+    return []
