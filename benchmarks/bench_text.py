@@ -3,9 +3,11 @@
 For each of the first ``--limit`` records of the test split, the model (``--adapter``, default
 the shipped one) answers the record's prompt once with grammar-constrained greedy decoding
 (the grammar compiled from the record's own action list, as ``btgen serve`` does for a prompt)
-and, unless ``--no-free``, once unconstrained; with ``--speculate N`` once more constrained
-with prompt-lookup drafts of up to N tokens per forward pass (greedy decoding's own answer in
-fewer passes: the run counts the answers that differ from the constrained ones). The answers are scored against the record's tree
+and, unless ``--no-free``, once unconstrained; with ``--speculate N`` twice more, constrained
+with drafts of up to N tokens per forward pass: ``spec-ngram`` guesses from the n-gram table of
+the training split's trees (:mod:`toolkit.model.drafts`), ``spec-lookup`` by prompt lookup alone
+(greedy decoding's own answer in fewer passes: the run counts the answers that differ from the
+constrained ones). The answers are scored against the record's tree
 with :func:`toolkit.synth.textmetrics.evaluate` (ROUGE-1/2/L/Lsum, corpus BLEU, node-type F1,
 tree edit distance); latency per tree and tokens per second are printed beside them. The
 BTGenBot-2 paper reports ROUGE 82.2 and BLEU 74.8 on its own held-out split.
@@ -33,6 +35,8 @@ sys.path.insert(0, str(REPO))
 
 from bench_model import p90  # noqa: E402  (the benchmark beside this one)
 from toolkit.generators.btgenbot2 import model_prompt, shared_decoder  # noqa: E402
+from toolkit.generators.corpus import shot_corpus  # noqa: E402
+from toolkit.model.drafts import drafts_for_corpus  # noqa: E402
 from toolkit.model.server import request_from_prompt  # noqa: E402
 from toolkit.synth.textmetrics import evaluate  # noqa: E402
 from toolkit.train.data import prompt_text, read_jsonl  # noqa: E402
@@ -54,7 +58,8 @@ def main(argv=None) -> int:
     records = read_jsonl(args.test, limit=args.limit)
     loaded, decoder = shared_decoder(None, args.adapter, "fp32")
     print(f"model: {loaded.describe()}; {len(records)} test records", file=sys.stderr)
-    modes = ["constrained"] + ([] if args.no_free else ["free"]) + (["speculative"] if args.speculate else [])
+    modes = ["constrained"] + ([] if args.no_free else ["free"]) + (["spec-ngram", "spec-lookup"] if args.speculate else [])
+    ngram = drafts_for_corpus(shot_corpus(), decoder.tokenizer) if args.speculate else None
     rows = {m: {"texts": [], "latency": [], "tokens": 0, "decode_s": 0.0, "steps": 0, "drafted": 0, "accepted": 0}
             for m in modes}
     lines = []
@@ -63,9 +68,10 @@ def main(argv=None) -> int:
         ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
         for mode in modes:
             grammar = decoder.compiled(request.actions) if mode != "free" and request.actions else None
+            decoder.drafts = ngram if mode == "spec-ngram" else None
             t0 = time.perf_counter()
             stats = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=args.max_new_tokens,
-                                   speculate=args.speculate if mode == "speculative" else 0)
+                                   speculate=args.speculate if mode.startswith("spec") else 0)
             took = time.perf_counter() - t0
             sample = stats.samples[0]
             row = rows[mode]
@@ -95,11 +101,13 @@ def main(argv=None) -> int:
         print(f"{mode:<12} {metrics['rouge1']:8.1f} {metrics['rouge2']:8.1f} {metrics['rougeL']:8.1f} "
               f"{metrics['bleu']:6.1f} {metrics['node_type_f1']:8.1f} {metrics['tree_edit_distance']:6.1f} "
               f"{median:9.2f} {table[mode]['p90_s']:6.2f} {rate:6.1f} {row['steps']:7d} {median / base:8.2f}")
-    if args.speculate:
-        row = rows["speculative"]
+    for mode in modes:
+        if not mode.startswith("spec"):
+            continue
+        row = rows[mode]
         differ = sum(a != b for a, b in zip(row["texts"], rows["constrained"]["texts"]))
-        table["speculative"].update(drafted=row["drafted"], accepted=row["accepted"], differing_answers=differ)
-        print(f"speculative: {row['accepted']} of {row['drafted']} draft tokens kept "
+        table[mode].update(drafted=row["drafted"], accepted=row["accepted"], differing_answers=differ)
+        print(f"{mode}: {row['accepted']} of {row['drafted']} draft tokens kept "
               f"({100 * row['accepted'] / max(1, row['drafted']):.0f}%), {differ} of {len(records)} answers "
               f"differ from the constrained ones")
     if args.predictions:

@@ -1,11 +1,11 @@
-"""Prompt-lookup drafts (toolkit.model.decode.lookup_draft): what speculative decoding offers the model."""
+"""Drafts for speculative decoding (toolkit.model.drafts): n-gram tables of training trees and prompt lookup."""
 
 from __future__ import annotations
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from toolkit.model.decode import lookup_draft
+from toolkit.model.drafts import LONGEST, NgramDrafts, drafts_for_corpus, lookup_draft
 
 
 def test_the_latest_occurrence_of_the_longest_tail_is_continued():
@@ -46,3 +46,53 @@ def test_a_draft_continues_an_earlier_occurrence_of_the_tail(context, size, long
             if context[start:start + n] == tail and context[start + n:start + n + size] == draft:
                 found = True
     assert found
+
+
+def test_the_table_keeps_the_most_frequent_continuation_seen_at_least_twice():
+    drafts = NgramDrafts.from_sequences([[1, 2, 3, 4], [1, 2, 3, 5], [1, 2, 3, 4], [7, 8, 9]])
+    assert drafts.table[(2, 3)] == 4 and drafts.table[(1, 2, 3)] == 4
+    assert (7, 8) not in drafts.table  # 9 followed it once only
+    assert drafts.continue_([0, 1, 2], 5) == [3, 4]  # (3, 4) was never followed by anything
+    assert drafts.continue_([7, 8], 5) == []
+
+
+def test_proposals_fall_back_to_prompt_lookup():
+    drafts = NgramDrafts.from_sequences([[1, 2, 3], [1, 2, 3]])
+    assert drafts.propose([5, 1, 2], 2) == [3]
+    assert drafts.propose([5, 6, 9, 5, 6], 2) == [9, 5]  # unknown to the table: the context's own repeat
+
+
+def test_the_table_survives_json():
+    drafts = NgramDrafts.from_sequences([[4, 5, 6, 7, 8]] * 2)
+    again = NgramDrafts.from_json(drafts.to_json())
+    assert again.table == drafts.table and again.continue_([4, 5], 3) == [6, 7, 8]
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.permutations(list(range(30))), st.integers(2, 28), st.integers(1, 8))
+def test_a_memorised_tree_is_drafted_as_it_goes_on(sequence, cut, size):
+    drafts = NgramDrafts.from_sequences([sequence, sequence])
+    assert drafts.continue_(sequence[:cut], size) == sequence[cut:cut + size]
+    assert len(max(drafts.table, key=len)) == LONGEST
+
+
+def test_corpus_drafts_are_built_once_and_cached(tmp_path, monkeypatch):
+    import json
+
+    from transformers import AutoTokenizer
+
+    from toolkit.model.cache import ensure_embedded
+
+    monkeypatch.setenv("BTGEN_CACHE", str(tmp_path / "cache"))
+    tree = '<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    <MoveTo location="dock"/>\n  </BehaviorTree>\n</root>'
+    corpus = tmp_path / "train.jsonl"
+    corpus.write_text("".join(json.dumps({"instruction": "i", "input": "x", "output": tree}) + "\n" for _ in range(2)))
+    tokenizer = AutoTokenizer.from_pretrained(str(ensure_embedded()))
+    drafts = drafts_for_corpus(corpus, tokenizer)
+    ids = tokenizer(tree, add_special_tokens=False)["input_ids"]
+    assert drafts.continue_(ids[:4], 3) == ids[4:7]
+    cached = list((tmp_path / "cache" / "drafts").glob("*.json"))
+    assert len(cached) == 1
+    cached[0].write_text(cached[0].read_text().replace(f"[[{ids[2]}, {ids[3]}], {ids[4]}]", "[[1, 2], 3]"))
+    assert drafts_for_corpus(corpus, tokenizer).table.get((1, 2)) == 3  # read back, not rebuilt
+    assert drafts_for_corpus(tmp_path, tokenizer) is None

@@ -162,13 +162,17 @@ def test_cli_generates_from_a_description(capsys, generator):
     assert main(["generate", "Drive somewhere"]) == 2  # a description needs --palette
 
 
-@pytest.mark.parametrize("budget", [160, 72])
-def test_speculative_decoding_writes_the_greedy_answer_in_fewer_passes(generator, budget):
-    """Drafts only save forward passes: the answer is greedy decoding's own, also when the closing
-    reserve cuts the tree short (a budget of 72 tokens for a tree of about 160)."""
+@pytest.mark.parametrize("budget, source", [(256, "ngram"), (72, "ngram"), (256, "lookup")])
+def test_speculative_decoding_writes_the_greedy_answer_in_fewer_passes(generator, budget, source, monkeypatch):
+    """Drafts only save forward passes: the answer is greedy decoding's own, with either draft
+    source, also when the closing reserve cuts the tree short (72 tokens for a tree of about 160)."""
     from toolkit.generators.btgenbot2 import model_prompt
+    from toolkit.generators.corpus import shot_corpus
+    from toolkit.model.drafts import drafts_for_corpus
 
     loaded, decoder = generator.decoder()
+    monkeypatch.setattr(decoder, "drafts", drafts_for_corpus(shot_corpus(), decoder.tokenizer) if source == "ngram"
+                        else None)
     request = request_for_task(load_task("manip-hard-04"))
     ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
     grammar = decoder.compiled(request.actions)

@@ -20,9 +20,10 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   it is closed to a valid document (``closed`` in ``model_info``)
 ``dtype``         ``fp32`` (default) or ``bf16``
 ``jump_forward``  ``true`` (default): tokens the grammar forces go in with the next forward pass
-``speculate``     ``N`` draft tokens per forward pass for a greedy single answer (prompt lookup,
-                  checked by the same pass: the answer does not change, the passes get fewer;
-                  ``0`` turns it off; default 0)
+``speculate``     ``N`` draft tokens per forward pass for a greedy single answer, guessed from
+                  an n-gram table of the training split's trees (:mod:`toolkit.model.drafts`),
+                  else by prompt lookup, and checked by the same pass: the answer does not
+                  change, the passes get fewer; ``0`` turns it off; default 0
 ``dataflow``      ``true`` (default): an input port's ``{key}`` must be a key an earlier element's
                   output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
 ``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
@@ -148,6 +149,11 @@ class BtgenBot2Generator(Generator):
             return GenerationResult([], time.perf_counter() - started, failure(first.code, first.message))
         deadline = started + float(request.time_budget_s)
         with self._lock:
+            if self.speculate and decoder.drafts is None:
+                from ..model.drafts import drafts_for_corpus
+                from .corpus import shot_corpus
+
+                decoder.drafts = drafts_for_corpus(shot_corpus(), decoder.tokenizer)
             prompt_ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
             from ..model.grammar import child_rules_for
 

@@ -10,9 +10,10 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   accepted at once and fed with the chosen token in the same forward pass, so they cost no
   sequential step. With k samples the rows advance in lockstep in one batch (one forward pass
   for all rows); jump-forward is then skipped, because rows would need different lengths.
-  With ``speculate`` (greedy, one sample) the pass also carries a draft: the tokens that
-  followed the latest earlier occurrence of the last few tokens, in the prompt or the answer so
-  far (prompt lookup; trees repeat names, values and closing tags). The grammar walks the draft
+  With ``speculate`` (greedy, one sample) the pass also carries a draft: a guess of the next
+  tokens from :attr:`Decoder.drafts` (an n-gram table of training trees,
+  :mod:`toolkit.model.drafts`) or, without one, prompt lookup (the tokens that followed the
+  latest earlier occurrence of the last few, in the prompt or the answer so far). The grammar walks the draft
   as far as it allows; one forward pass scores every position, the longest prefix that greedy
   decoding would have chosen itself (same mask, same pointer rule) is kept, and the matcher and
   the KV cache are rolled back over the rest, so the answer is the one decoding without a draft
@@ -34,6 +35,7 @@ import time
 from dataclasses import dataclass, field
 
 from .dataflow import PointerGuard, port_signatures
+from .drafts import lookup_draft
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 
 
@@ -88,6 +90,8 @@ class Decoder:
         self._opens = opens
         self._has_gt = gt.tolist()
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
+        #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
+        self.drafts = None
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None):
@@ -279,13 +283,14 @@ class Decoder:
 
     # ------------------------------------------------------------------ speculation
     def _draft(self, matcher, row: list[int], prompt_ids: list[int], ports, size: int, limit: int) -> "_Draft":
-        """Walk ``matcher`` (and ``row``) through a prompt-lookup draft as far as the grammar allows.
+        """Walk ``matcher`` (and ``row``) through a draft of ``size`` tokens as far as the grammar allows.
 
         Each draft token is followed by the tokens the grammar then forces; the walk stops there,
         at the closing reserve (``limit`` tokens) and at the end of the document. For each draft
         token the mask and pointer rule in force before it are kept, for :meth:`_verify`."""
         draft = _Draft()
-        for token in lookup_draft(prompt_ids + row, size):
+        propose = self.drafts.propose if self.drafts is not None else lookup_draft
+        for token in propose(prompt_ids + row, size):
             if len(row) >= limit or matcher.is_completed() or matcher.is_terminated():
                 break
             mask = self._mask_buffer(len(draft.checks))
@@ -378,16 +383,3 @@ class _Draft:
     forced: list[int] = field(default_factory=list)   # 1 where ``tokens`` holds a forced token
     checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule)
 
-
-def lookup_draft(context: list[int], size: int, longest: int = 4) -> list[int]:
-    """Up to ``size`` tokens that followed the latest earlier occurrence of ``context``'s last
-    ``longest`` (down to 1) tokens: prompt lookup, the draft of speculative decoding that needs
-    no second model. Empty when the tail has not occurred before."""
-    end = len(context)
-    for n in range(min(longest, end - 1), 0, -1):
-        tail = context[end - n:]
-        first = tail[0]
-        for start in range(end - n - 1, -1, -1):
-            if context[start] == first and context[start:start + n] == tail:
-                return context[start + n:start + n + size]
-    return []
