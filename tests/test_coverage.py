@@ -6,8 +6,8 @@ from hypothesis import given, strategies as st
 
 from toolkit.generators import request_for_task
 from toolkit.generators.base import ActionSpec, PortSpec
-from toolkit.generators.coverage import best_by_coverage, coverage, named_values, offered_values, says, \
-    used_values
+from toolkit.generators.coverage import best_by_coverage, coverage, grounded_actions, named_values, offered_values, \
+    says, used_values
 from toolkit.sim.task import load_task
 from toolkit.sim.world import load_world
 
@@ -70,6 +70,36 @@ def test_the_reference_trees_use_the_values_their_descriptions_name():
         if len(used) < len(named):
             short.append((task_id, sorted(set(named) - used)))
     assert len(tasks) == 52 and len(short) <= 3, short
+
+
+def test_grounded_ports_offer_only_the_named_values():
+    door = load_world("warehouse").bindings()["door"]
+    opener = ActionSpec("OpenDoor", ports=[PortSpec("door", type="door", required=True, values=door)])
+    actions = [MOVE, DOCK, opener]
+    grounded = grounded_actions("Stop at shelf A, then at shelf B, and park back on the dock.", actions)
+    assert grounded[0].port("location").values == ["dock", "shelf_a", "shelf_b"]
+    assert grounded[2].port("door").values == door  # no door named: every door stays
+    assert MOVE.port("location").values == WAREHOUSE  # the request's own actions are untouched
+
+
+def test_grounding_keeps_every_value_a_reference_tree_needs_on_most_tasks():
+    """Over the benchmark: the reference tree's values are all named, and so survive grounding, on
+    45 of the 52 tasks (the rest need a door's waypoint or a place said only as 'its west end')."""
+    from pathlib import Path
+
+    tasks = sorted(p.stem for p in Path("specs/tasks").glob("*.yaml"))
+    lost = []
+    for task_id in tasks:
+        task = load_task(task_id)
+        request = request_for_task(task)
+        kept = set()
+        for action in grounded_actions(request.description, request.actions):
+            for port in action.ports:
+                kept.update(port.values)
+        needed = used_values(task.reference_path().read_text(), offered_values(request.actions))
+        if needed - kept:
+            lost.append(task_id)
+    assert len(lost) <= 7, lost
 
 
 def test_a_start_position_is_not_named():

@@ -186,3 +186,14 @@ def test_speculative_decoding_writes_the_greedy_answer_in_fewer_passes(generator
     report = validate_text(drafted.text, bound(load_task("manip-hard-04")),
                            options=ValidationOptions(actions=frozenset(request.action_names)))
     assert report.valid, (drafted.text, [d.format() for d in report.errors])
+
+
+def test_a_grounded_tree_uses_only_the_places_the_description_names(model_dir):
+    from toolkit.generators.coverage import offered_values, used_values
+
+    task = load_task("nav-easy-03")  # "stop at shelf A, then at shelf B, and park back on the dock"
+    request = request_for_task(task, time_budget_s=BUDGET)
+    result = get_generator("btgenbot2", ground="true", max_new_tokens="128").generate(request)
+    text = result.candidates[0].text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+    assert used_values(text, offered_values(request.actions)) <= {"dock", "shelf_a", "shelf_b"}, text

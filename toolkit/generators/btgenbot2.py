@@ -30,6 +30,10 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   since k greedy samples would be identical
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
                   follow; without it they are looked up in the shipped palettes
+``ground``        ``false`` (default) or ``true``: a new tree's world-bound ports (places, doors,
+                  objects, poses) take only the values the description names, for a port
+                  that takes at least one (:func:`~toolkit.generators.coverage.grounded_actions`);
+                  repairs keep every value
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
                   candidate, decode the greedy one and, unless it uses every value the
                   description names, ``N - 1`` samples, and answer with the one that uses the
@@ -97,7 +101,7 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, rerank=1, speculate=0, **options):
+                 palette=None, dataflow=True, rerank=1, speculate=0, ground=False, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -105,6 +109,7 @@ class BtgenBot2Generator(Generator):
         self.constrained = _flag("constrained", constrained)
         self.jump_forward = _flag("jump_forward", jump_forward)
         self.dataflow = _flag("dataflow", dataflow)
+        self.ground = _flag("ground", ground)
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
             raise ValueError("max_new_tokens must be at least 32")
@@ -158,7 +163,12 @@ class BtgenBot2Generator(Generator):
             from ..model.grammar import child_rules_for
 
             rules = child_rules_for(request.actions, self.palette)
-            grammar = decoder.compiled(request.actions, repair=repair, child_rules=rules) if self.constrained else None
+            actions = request.actions
+            if self.ground and not repair:
+                from .coverage import grounded_actions
+
+                actions = grounded_actions(request.description, request.actions)
+            grammar = decoder.compiled(actions, repair=repair, child_rules=rules) if self.constrained else None
             k = max(1, int(request.n))
             # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
             budget = self.max_new_tokens if request.max_tokens is None else \
@@ -167,7 +177,7 @@ class BtgenBot2Generator(Generator):
             if k > 1 and temperature <= 0:
                 temperature = self.sample_temperature
             def decode(count: int, temp: float):
-                return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=request.actions,
+                return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
                                       dataflow=self.dataflow, speculate=self.speculate,

@@ -82,6 +82,28 @@ def named_values(description: str, actions: Sequence) -> list[str]:
     return [v for v in offered_values(actions) if says(description, v)]
 
 
+def grounded_actions(description: str, actions: Sequence) -> list:
+    """Copies of ``actions`` whose world-bound ports offer only the values ``description`` names,
+    for a port that takes at least one of them; other ports keep all their values. A grammar
+    compiled from them (``btgenbot2``'s ``ground`` option) cannot write a place or an object the
+    operator never mentioned."""
+    import copy
+
+    from ..synth.words import WORLD_BOUND
+
+    named = set(named_values(description, actions))
+    grounded = []
+    for action in actions:
+        action = copy.deepcopy(action)
+        for port in getattr(action, "ports", ()) or ():
+            if getattr(port, "type", None) in WORLD_BOUND and getattr(port, "direction", "input") != "output":
+                kept = [v for v in port.values or () if v in named]
+                if kept:
+                    port.values = kept
+        grounded.append(action)
+    return grounded
+
+
 def used_values(tree: str, values: Iterable[str]) -> set[str]:
     """Those of ``values`` the tree text uses: as an attribute value, a loop queue item, or in a node's name."""
     attributes = set()
