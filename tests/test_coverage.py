@@ -84,7 +84,7 @@ def test_grounded_ports_offer_only_the_named_values():
 
 def test_grounding_keeps_every_value_a_reference_tree_needs_on_most_tasks():
     """Over the benchmark: the reference tree's values are all named, and so survive grounding, on
-    45 of the 52 tasks (the rest need a door's waypoint or a place said only as 'its west end')."""
+    46 of the 52 tasks (the rest need a door's waypoint or a place said only as 'its west end')."""
     from pathlib import Path
 
     tasks = sorted(p.stem for p in Path("specs/tasks").glob("*.yaml"))
@@ -99,7 +99,7 @@ def test_grounding_keeps_every_value_a_reference_tree_needs_on_most_tasks():
         needed = used_values(task.reference_path().read_text(), offered_values(request.actions))
         if needed - kept:
             lost.append(task_id)
-    assert len(lost) <= 7, lost
+    assert len(lost) <= 6, lost
 
 
 def test_a_start_position_is_not_named():
@@ -107,6 +107,9 @@ def test_a_start_position_is_not_named():
     assert not says("Take the robot off the dock and over to the packing station", "dock")
     assert says("Take the robot off the dock and over to the packing station", "packing")
     assert says("Drive from shelf A to the dock, then back to shelf A", "shelf_a")   # also a destination
+    # "from" reaches to the end of its clause only (nav-easy-09 lost shelf C to it)
+    assert says("Starting from packing, inspect shelf C and then shelf D", "shelf_c")
+    assert not says("Starting from packing, inspect shelf C and then shelf D", "packing")
 
 
 def test_rerank_skips_sampling_when_the_greedy_tree_is_complete_and_drops_cut_off_samples():

@@ -30,10 +30,11 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   since k greedy samples would be identical
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
                   follow; without it they are looked up in the shipped palettes
-``ground``        ``false`` (default) or ``true``: a new tree's world-bound ports (places, doors,
-                  objects, poses) take only the values the description names, for a port
-                  that takes at least one (:func:`~toolkit.generators.coverage.grounded_actions`);
-                  repairs keep every value
+``ground``        ``true`` (default): a new tree's world-bound ports (places, doors, objects,
+                  poses) take only the values the description names, for a port that takes
+                  at least one (:func:`~toolkit.generators.coverage.grounded_actions`), so the
+                  model cannot wander to a place nobody mentioned; repairs keep every value;
+                  ``false`` offers every value of the world
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
                   candidate, decode the greedy one and, unless it uses every value the
                   description names, ``N - 1`` samples, and answer with the one that uses the
@@ -101,7 +102,7 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, rerank=1, speculate=0, ground=False, **options):
+                 palette=None, dataflow=True, rerank=1, speculate=0, ground=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None

@@ -14,7 +14,8 @@ A value counts as named when one of its surface forms (:func:`toolkit.synth.word
 "the packing station", "room 101") appears, or when all the words of its name appear close
 together in any order ("the red bin" for ``bin_red``, "the hallway's east end" does not:
 ``hall`` is not ``hallway``), a letter or number right after the word before it ("shelf A").
-A place said only after "from", "off" or "out of" is where the robot starts, not named. A tree
+A place said only after "from", "off" or "out of" (in the same clause: "starting from packing,
+inspect shelf C" names shelf C) is where the robot starts, not named. A tree
 uses a value when a port or a loop queue carries it, or when a node's name contains it
 (``GoToDock`` uses ``dock``).
 """
@@ -24,12 +25,13 @@ from __future__ import annotations
 import re
 from typing import Iterable, Sequence
 
-_WORD = re.compile(r"[a-z0-9]+")
+_WORD = re.compile(r"[a-z0-9]+|[,.;:!?]")
 _ARTICLES = ("the ", "a ", "an ")
 
 
 def _words(text: str) -> list[str]:
-    return _WORD.findall(text.casefold())
+    """Lower-case words, and ``|`` where a clause ends (a comma, a full stop): "from" reaches no further."""
+    return [w if w[0].isalnum() else "|" for w in _WORD.findall(text.casefold())]
 
 
 def offered_values(actions: Sequence) -> list[str]:
