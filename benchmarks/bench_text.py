@@ -2,7 +2,8 @@
 
 For each of the first ``--limit`` records of the test split, the model (``--adapter``, default
 the shipped one) answers the record's prompt once with grammar-constrained greedy decoding
-(the grammar compiled from the record's own action list, as ``btgen serve`` does for a prompt)
+(the grammar compiled from the record's own action list, as ``btgen serve`` does for a prompt,
+its places and objects narrowed to those the description names unless ``--no-ground``)
 and, unless ``--no-free``, once unconstrained; with ``--speculate N`` twice more, constrained
 with drafts of up to N tokens per forward pass: ``spec-ngram`` guesses from the n-gram table of
 the training split's trees (:mod:`toolkit.model.drafts`), ``spec-lookup`` by prompt lookup alone
@@ -36,6 +37,7 @@ sys.path.insert(0, str(REPO))
 from bench_model import p90  # noqa: E402  (the benchmark beside this one)
 from toolkit.generators.btgenbot2 import model_prompt, shared_decoder  # noqa: E402
 from toolkit.generators.corpus import shot_corpus  # noqa: E402
+from toolkit.generators.coverage import grounded_actions  # noqa: E402
 from toolkit.model.drafts import drafts_for_corpus  # noqa: E402
 from toolkit.model.server import request_from_prompt  # noqa: E402
 from toolkit.synth.textmetrics import evaluate  # noqa: E402
@@ -49,6 +51,8 @@ def main(argv=None) -> int:
     parser.add_argument("--adapter", help="adapter folder (default: the shipped one; 'none' for the base model)")
     parser.add_argument("--max-new-tokens", type=int, default=512)
     parser.add_argument("--no-free", action="store_true", help="skip the unconstrained answers")
+    parser.add_argument("--no-ground", action="store_true",
+                        help="constrained modes offer every value of the world (btgenbot2's ground=false)")
     parser.add_argument("--speculate", type=int, default=0, metavar="N",
                         help="also decode constrained with drafts of up to N tokens (mode 'speculative')")
     parser.add_argument("--predictions", metavar="OUT.jsonl")
@@ -66,11 +70,13 @@ def main(argv=None) -> int:
     for number, record in enumerate(records, 1):
         request = request_from_prompt(prompt_text(record))
         ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+        grounded = request.actions if args.no_ground else grounded_actions(request.description, request.actions)
         for mode in modes:
-            grammar = decoder.compiled(request.actions) if mode != "free" and request.actions else None
+            actions = grounded if mode != "free" else request.actions
+            grammar = decoder.compiled(actions) if mode != "free" and actions else None
             decoder.drafts = ngram if mode == "spec-ngram" else None
             t0 = time.perf_counter()
-            stats = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=args.max_new_tokens,
+            stats = decoder.sample(ids, grammar=grammar, actions=actions, max_new_tokens=args.max_new_tokens,
                                    speculate=args.speculate if mode.startswith("spec") else 0)
             took = time.perf_counter() - t0
             sample = stats.samples[0]

@@ -23,7 +23,7 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
 ``speculate``     ``N`` draft tokens per forward pass for a greedy single answer, guessed from
                   an n-gram table of the training split's trees (:mod:`toolkit.model.drafts`),
                   else by prompt lookup, and checked by the same pass: the answer does not
-                  change, the passes get fewer; ``0`` turns it off; default 0
+                  change, the passes get fewer; ``0`` turns it off; default 8
 ``dataflow``      ``true`` (default): an input port's ``{key}`` must be a key an earlier element's
                   output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
 ``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
@@ -102,7 +102,7 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, rerank=1, speculate=0, ground=True, **options):
+                 palette=None, dataflow=True, rerank=1, speculate=8, ground=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
