@@ -200,6 +200,8 @@ class BtgenBot2Generator(Generator):
                                 "completion_tokens": [s.tokens for s in stats.samples],
                                 "forced_tokens": [s.forced for s in stats.samples],
                                 "steps": [s.steps for s in stats.samples],
+                                "draft_tokens": [s.drafted for s in stats.samples],
+                                "draft_tokens_kept": [s.accepted for s in stats.samples],
                                 "closed": [s.closed for s in stats.samples],
                                 "seconds": round(stats.seconds, 3)})
         if reranked is not None:
