@@ -8,7 +8,9 @@ and none of the 11 it got right does. So when ``btgenbot2`` samples several cand
 candidate wins ties. Only the prompt is read: the description and the values its action
 list offers, never the task's goal. Measured on the benchmark it changed 19 of the stage-2
 adapter's 52 trees and no task's outcome (the fuller trees were wrong elsewhere), so
-``rerank`` is off by default.
+``rerank`` is off by default. The same rules ground the grammar (``ground``, on by default):
+:func:`grounded_actions` offers a port only the named values, which keeps the model from
+places and objects nobody mentioned (21.15% -> 26.92% zero-shot with the stage-3 adapter).
 
 A value counts as named when one of its surface forms (:func:`toolkit.synth.words.value_forms`,
 "the packing station", "room 101") appears, or when all the words of its name appear close
