@@ -251,12 +251,12 @@ class Decoder:
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
                 # every row feeds one token, except k == 1 with jump-forward (several) and a draft
-                scored = len(draft.tokens) + 1 if draft and draft.checks else 1  # from the draft's eve on
+                # with a draft, the logits from the position before it to the end score it
+                scored = len(draft.tokens) + 1 if draft and draft.checks else 1
                 out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=scored)
                 past = out.cache
                 logits = out.logits[:, -1, :].float()
                 if draft:
-                    start = len(feed[0]) - len(draft.tokens)  # where the draft begins in this pass
                     kept = self._verify(out.logits[0], draft)
                     accepted += sum(1 for at, _, _ in draft.checks if at < kept)
                     forced[0] += sum(draft.forced[:kept])
