@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-ground", action="store_true",
                         help="constrained modes offer every value of the world (btgenbot2's ground=false)")
     parser.add_argument("--speculate", type=int, default=0, metavar="N",
-                        help="also decode constrained with drafts of up to N tokens (mode 'speculative')")
+                        help="also decode constrained with drafts of up to N tokens (modes spec-ngram, spec-lookup)")
     parser.add_argument("--predictions", metavar="OUT.jsonl")
     parser.add_argument("--json", metavar="OUT.json")
     args = parser.parse_args(argv)

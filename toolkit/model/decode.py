@@ -92,6 +92,7 @@ class Decoder:
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
+        self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None):
@@ -130,8 +131,8 @@ class Decoder:
                child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
-        ``speculate``: up to this many draft tokens per forward pass (prompt lookup; used for one
-        constrained greedy sample with jump-forward, ignored otherwise).
+        ``speculate``: up to this many draft tokens per forward pass (from :attr:`drafts`, else
+        prompt lookup; used for one constrained greedy sample with jump-forward, ignored otherwise).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -319,10 +320,9 @@ class Decoder:
     def _mask_buffer(self, index: int):
         import xgrammar as xgr
 
-        buffers = self.__dict__.setdefault("_draft_masks", [])
-        while len(buffers) <= index:
-            buffers.append(xgr.allocate_token_bitmask(1, self.vocab_size))
-        return buffers[index]
+        while len(self._draft_masks) <= index:
+            self._draft_masks.append(xgr.allocate_token_bitmask(1, self.vocab_size))
+        return self._draft_masks[index]
 
     def _verify(self, logits, draft: "_Draft") -> int:
         """How many of ``draft.tokens`` greedy decoding keeps: ``logits[j]`` (the pass's logits from

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -98,33 +97,25 @@ class NgramDrafts:
         return cls({tuple(key): token for key, token in data["table"]})
 
 
-def _cache_dir() -> Path:
-    return Path(os.environ.get("BTGEN_CACHE") or Path.home() / ".cache" / "btgen") / "drafts"
-
-
 def drafts_for_corpus(corpus: Path, tokenizer) -> NgramDrafts | None:
     """The n-gram drafts of the trees (``output`` fields) of a JSONL corpus, cached on disk; None
     when the corpus is not a JSONL file."""
+    from ..train.data import read_jsonl
+    from .cache import cache_root
+
     corpus = Path(corpus)
     if corpus.suffix != ".jsonl" or not corpus.is_file():
         return None
     digest = hashlib.sha256(corpus.read_bytes())
     digest.update(json.dumps([tokenizer.name_or_path.rsplit("/", 1)[-1], len(tokenizer),
                               LONGEST, SHORTEST, MIN_COUNT]).encode())
-    path = _cache_dir() / f"{digest.hexdigest()[:20]}.json"
+    path = cache_root() / "drafts" / f"{digest.hexdigest()[:20]}.json"
     if path.is_file():
         try:
             return NgramDrafts.from_json(path.read_text(encoding="utf-8"))
         except (ValueError, KeyError):
             pass  # a damaged cache entry is rebuilt
-    trees = []
-    with corpus.open(encoding="utf-8") as handle:
-        for line in handle:
-            line = line.strip()
-            if line:
-                output = json.loads(line).get("output")
-                if isinstance(output, str):
-                    trees.append(output)
+    trees = [record["output"] for record in read_jsonl(corpus)]
     drafts = NgramDrafts.from_sequences(tokenizer(trees, add_special_tokens=False)["input_ids"])
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_suffix(".tmp")
