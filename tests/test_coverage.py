@@ -6,14 +6,16 @@ from hypothesis import given, strategies as st
 
 from toolkit.generators import request_for_task
 from toolkit.generators.base import ActionSpec, PortSpec
-from toolkit.generators.coverage import best_by_coverage, coverage, grounded_actions, named_values, offered_values, \
-    says, used_values
+from toolkit.generators.coverage import coverage, grounded_actions, named_in_order, named_values, offered_values, \
+    order_agreement, says, used_in_order, used_values
 from toolkit.sim.task import load_task
 from toolkit.sim.world import load_world
 
 WAREHOUSE = load_world("warehouse").bindings()["location"]
 MOVE = ActionSpec("MoveTo", ports=[PortSpec("location", type="location", required=True, values=WAREHOUSE)])
 DOCK = ActionSpec("GoToDock")
+OFFICE_MOVE = ActionSpec("MoveTo", ports=[PortSpec("location", type="location", required=True,
+                                                   values=load_world("office").bindings()["location"])])
 
 
 def test_surface_forms_and_close_words_count_as_named():
@@ -39,13 +41,28 @@ def test_a_tree_uses_values_through_ports_loop_queues_and_node_names():
     assert used_values(tree, ["shelf_a", "shelf_b", "packing", "dock"]) == {"shelf_a", "shelf_b", "dock"}
 
 
-def test_the_fullest_tree_wins_and_the_first_wins_ties():
-    named = ["shelf_a", "packing"]
-    short = '<MoveTo location="shelf_a"/>'
-    full = '<Sequence><MoveTo location="shelf_a"/><MoveTo location="packing"/></Sequence>'
-    assert best_by_coverage([short, full], named) == 1
-    assert best_by_coverage([full, full], named) == 0 and best_by_coverage([short, short], named) == 0
-    assert best_by_coverage([], named) == 0
+def test_order_agreement_counts_the_named_values_used_in_the_order_named():
+    text = "Morning round from the dock: say hello at reception, then look in on the open-plan area, " \
+           "and go back to the dock."
+    named = named_values(text, [OFFICE_MOVE, DOCK])
+    assert named_in_order(text, named) == ["reception", "open_plan", "dock"]   # the start is not a mention
+    docks_last = '<Sequence><MoveTo location="reception"/><MoveTo location="open_plan"/><GoToDock/></Sequence>'
+    docks_first = '<Sequence><GoToDock/><MoveTo location="reception"/><MoveTo location="open_plan"/></Sequence>'
+    assert used_in_order(docks_first, named) == ["dock", "reception", "open_plan"]
+    assert order_agreement(docks_last, text, named) == 3
+    assert order_agreement(docks_first, text, named) == 2
+    assert order_agreement("<Sequence/>", text, named) == 0
+
+
+@given(st.permutations(WAREHOUSE[:5]), st.lists(st.sampled_from(WAREHOUSE[:5]), max_size=8))
+def test_order_agreement_is_bounded_by_what_is_said_and_used(order, used):
+    text = "Go to " + ", then ".join(f"the {v.replace('_', ' ')}" for v in order) + "."
+    tree = "<Sequence>" + "".join(f'<MoveTo location="{v}"/>' for v in used) + "</Sequence>"
+    named = list(order)
+    score = order_agreement(tree, text, named)
+    assert score <= min(len(named_in_order(text, named)), len(set(used)))
+    in_order = "<Sequence>" + "".join(f'<MoveTo location="{v}"/>' for v in named_in_order(text, named)) + "</Sequence>"
+    assert order_agreement(in_order, text, named) == len(named_in_order(text, named))
 
 
 @given(st.lists(st.sampled_from(WAREHOUSE), max_size=6), st.lists(st.sampled_from(WAREHOUSE), max_size=6))
@@ -112,29 +129,46 @@ def test_a_start_position_is_not_named():
     assert not says("Starting from packing, inspect shelf C and then shelf D", "packing")
 
 
-def test_rerank_skips_sampling_when_the_greedy_tree_is_complete_and_drops_cut_off_samples():
-    """The generator's choice, with the decoder replaced by canned samples (the model-backed
-    run is in tests/test_model_generate.py)."""
+def test_rerank_ranks_by_named_values_then_order_then_likelihood_and_drops_cut_off_samples():
+    """The generator's choice, with canned samples and likelihoods in place of the model (the
+    model-backed run is in tests/test_model_generate.py)."""
     from toolkit.generators.btgenbot2 import BtgenBot2Generator
     from toolkit.model.decode import DecodeStats, Sample
 
-    request = request_for_task(load_task("nav-medium-02"))   # names the dock and the packing station
-    short = Sample('<MoveTo location="shelf_a"/>', tokens=5, seconds=1.0)
-    full = Sample('<GoToDock/><MoveTo location="packing"/>', tokens=9, seconds=2.0)
-    cut = Sample('<GoToDock/><MoveTo location="packing"/><MoveTo', tokens=12, seconds=2.0, finished=False)
+    request = request_for_task(load_task("nav-medium-02"))   # names the packing station, then the dock
+    short = Sample('<MoveTo location="shelf_a"/>', tokens=1, seconds=1.0, token_ids=[1])
+    full = Sample('<GoToDock/><MoveTo location="packing"/>', tokens=2, seconds=2.0, token_ids=[2, 2])
+    as_said = Sample('<MoveTo location="packing"/><GoToDock/>', tokens=3, seconds=2.0, token_ids=[3, 3, 3])
+    cut = Sample('<GoToDock/><MoveTo location="packing"/><MoveTo', tokens=4, seconds=2.0, finished=False,
+                 token_ids=[4, 4, 4, 4])
+
+    class Scorer:
+        """Stands in for the decoder: the likelihood of a continuation is minus its length."""
+        def __init__(self):
+            self.scored = []
+
+        def log_likelihood(self, prompt_ids, continuations):
+            self.scored.append([len(c) for c in continuations])
+            return [-float(len(c)) for c in continuations]
+
     drawn = []
 
     def decode(count, temperature):
         drawn.append((count, temperature))
-        return DecodeStats(seconds=3.0, samples=[cut, full, short][:count])
+        return DecodeStats(seconds=3.0, samples=[cut, as_said, full, short][:count])
 
-    generator = BtgenBot2Generator(rerank=4)
-    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[short]), decode, request)
-    assert drawn == [(3, 0.7)] and info["scores"] == [0, 2, 0] and info["chosen"] == 1
-    assert stats.samples[0].text == full.text and stats.seconds == stats.samples[0].seconds == 4.0
-    drawn.clear()
-    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[full]), decode, request)
-    assert drawn == [] and info == {"named": ["dock", "packing"], "scores": [2], "chosen": 0}
-    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[short]),
-                                    lambda c, t: DecodeStats(seconds=1.0, samples=[short, short]), request)
-    assert info["chosen"] == 0 and stats.samples[0].text == short.text   # ties go to the greedy tree
+    generator = BtgenBot2Generator(rerank=5)
+    scorer = Scorer()
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[short]), decode, request, scorer, [0])
+    assert drawn == [(4, 0.7)] and scorer.scored == [[1, 3, 2, 1]]           # the cut-off sample is not scored
+    assert [(c["named"], c["order"]) for c in info["candidates"]] == [(0, 0), (2, 2), (2, 1), (0, 0)]
+    assert info["chosen"] == 1 and stats.samples[0].text == as_said.text   # both named, in the order named
+    assert stats.seconds == stats.samples[0].seconds and stats.seconds >= 4.0
+    # the likelihood decides between trees that agree as well, and the greedy tree wins exact ties
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[full]),
+                                    lambda c, t: DecodeStats(seconds=1.0, samples=[full, short]), request, scorer, [0])
+    assert info["chosen"] == 0
+    longer = Sample(full.text, tokens=5, seconds=1.0, token_ids=[5] * 5)
+    stats, info = generator._rerank(DecodeStats(seconds=1.0, samples=[longer]),
+                                    lambda c, t: DecodeStats(seconds=1.0, samples=[full]), request, scorer, [0])
+    assert info["chosen"] == 1 and info["candidates"][1]["likelihood"] > info["candidates"][0]["likelihood"]

@@ -121,8 +121,8 @@ def test_repair_answers_in_the_repair_form(generator):
     assert report.valid, (text, [d.format() for d in report.errors])
 
 
-def test_rerank_answers_with_the_candidate_that_uses_most_named_values(generator):
-    from toolkit.generators.coverage import coverage
+def test_rerank_answers_with_the_best_agreeing_candidate(generator):
+    from toolkit.generators.rerank import Agreement, agreement, best_candidate
 
     with pytest.raises(BtgenError):
         get_generator("btgenbot2", rerank="0")
@@ -132,15 +132,31 @@ def test_rerank_answers_with_the_candidate_that_uses_most_named_values(generator
     result = ranked.generate(request)
     assert result.error is None and len(result.candidates) == 1
     info = ranked.model_info["rerank"]
-    scores = info["scores"]
     assert info["named"] == ["dock", "packing"]          # "from shelf A" is where the robot starts
-    # samples were drawn only if the greedy tree left a named value out
-    assert len(scores) == 3 if scores[0] < 2 else scores == [2]
-    assert info["chosen"] == scores.index(max(scores))   # the greedy one wins ties
+    found = [Agreement(**c) for c in info["candidates"]]
+    assert 1 <= len(found) <= 3 and all(c.likelihood < 0 for c in found)
+    assert info["chosen"] == best_candidate(found)
     text = result.candidates[0].text
-    assert coverage(text, info["named"]) == max(scores)
+    chosen = agreement(text, task.description, info["named"], found[info["chosen"]].likelihood)
+    assert chosen.key()[:2] == found[info["chosen"]].key()[:2] == max(c.key() for c in found)[:2]
     report = validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names)))
     assert report.valid, (text, [d.format() for d in report.errors])
+
+
+def test_log_likelihood_matches_a_full_forward_pass(generator):
+    import torch
+
+    loaded, decoder = generator.decoder()
+    prompt = decoder.encode_chat("Go to the dock.")
+    tree = decoder.tokenizer('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><GoToDock/></BehaviorTree></root>',
+                             add_special_tokens=False)["input_ids"]
+    scores = decoder.log_likelihood(prompt, [tree, tree[:5], [], tree])
+    with torch.inference_mode():
+        logits = loaded.model(input_ids=torch.tensor([prompt + tree])).logits[0, len(prompt) - 1:-1].float()
+    full = torch.log_softmax(logits, -1)[torch.arange(len(tree)), torch.tensor(tree)]
+    assert scores[0] == pytest.approx(float(full.sum()), abs=1e-3)
+    assert scores[1] == pytest.approx(float(full[:5].sum()), abs=1e-3)
+    assert scores[2] == 0.0 and scores[3] == pytest.approx(scores[0], abs=1e-4)   # the cache went back to the prompt
 
 
 def test_unconstrained_decoding_runs(generator):

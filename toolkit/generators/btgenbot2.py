@@ -36,9 +36,11 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   model cannot wander to a place nobody mentioned; repairs keep every value;
                   ``false`` offers every value of the world
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
-                  candidate, decode the greedy one and, unless it uses every value the
-                  description names, ``N - 1`` samples, and answer with the one that uses the
-                  most (:mod:`toolkit.generators.coverage`); the greedy one wins ties
+                  candidate, decode the greedy one and ``N - 1`` samples (one batch, at
+                  ``sample_temperature``), and answer with the one that best agrees with the
+                  description: the most named values, then in the order named, then the
+                  model's likelihood (:mod:`toolkit.generators.rerank`); the greedy one wins
+                  ties. About N/2 times the time per tree
 ================  =====================================================================
 
 Failures are recorded in the result (``L00x`` when the model cannot be loaded, ``R003`` when the
@@ -187,7 +189,7 @@ class BtgenBot2Generator(Generator):
             stats = decode(k, temperature)
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
-                stats, reranked = self._rerank(stats, decode, request)
+                stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
         candidates = []
         for sample in stats.samples:
             candidate = Candidate.from_text(sample.text, sample.seconds, prompt_tokens=stats.prompt_tokens,
@@ -211,27 +213,27 @@ class BtgenBot2Generator(Generator):
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
         return GenerationResult(candidates, time.perf_counter() - started, error)
 
-    def _rerank(self, first, decode, request: GenerationRequest):
-        """``first`` (the request's own candidate) against ``rerank - 1`` sampled ones, by how many
-        of the description's named values each uses; the stats of the winner, with the time of both
-        decodes, and what was compared. No samples are drawn when the first candidate already uses
-        every named value (none could score higher), and a sample cut off by the deadline is
-        left out."""
+    def _rerank(self, first, decode, request: GenerationRequest, decoder, prompt_ids):
+        """``first`` (the request's own, greedy candidate) against ``rerank - 1`` samples, ranked by
+        :mod:`toolkit.generators.rerank` (named values used, their order, then the model's
+        likelihood); the stats of the winner, with the time of every decode and of the scoring,
+        and what was compared. A sample cut off by the deadline is left out."""
         from dataclasses import replace
 
-        from .coverage import best_by_coverage, coverage, named_values
+        from .coverage import named_values
+        from .rerank import agreement, best_candidate
 
         named = named_values(request.description, request.actions)
-        scores = [coverage(sample.text, named) for sample in first.samples]
-        if scores[0] >= len(named):
-            return first, {"named": named, "scores": scores, "chosen": 0}
         more = decode(self.rerank - 1, self.sample_temperature)
         pool = list(first.samples) + [sample for sample in more.samples if sample.finished]
-        scores += [coverage(sample.text, named) for sample in pool[1:]]
-        best = best_by_coverage([sample.text for sample in pool], named)
-        seconds = first.seconds + more.seconds
+        t0 = time.perf_counter()
+        likelihoods = decoder.log_likelihood(prompt_ids, [sample.token_ids for sample in pool])
+        found = [agreement(sample.text, request.description, named, likelihood)
+                 for sample, likelihood in zip(pool, likelihoods)]
+        best = best_candidate(found)
+        seconds = first.seconds + more.seconds + (time.perf_counter() - t0)
         stats = replace(first, samples=[replace(pool[best], seconds=seconds)], seconds=seconds)
-        return stats, {"named": named, "scores": scores, "chosen": best}
+        return stats, {"named": named, "candidates": [a.as_dict() for a in found], "chosen": best}
 
     def generate(self, request: GenerationRequest) -> GenerationResult:
         return self._answer(request, repair=False)

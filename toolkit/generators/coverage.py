@@ -4,11 +4,10 @@ A small model's commonest mistake on the benchmark is a tree that stops short: o
 trees the stage-2 adapter got wrong zero-shot, 26 leave out a value the operator named
 ("drive from shelf A to the packing station" answered with ``MoveTo shelf_a`` alone),
 and none of the 11 it got right does. So when ``btgenbot2`` samples several candidates
-(``rerank``), the one that uses the most of the named values is the answer; the greedy
-candidate wins ties. Only the prompt is read: the description and the values its action
-list offers, never the task's goal. Measured on the benchmark it changed 19 of the stage-2
-adapter's 52 trees and no task's outcome (the fuller trees were wrong elsewhere), so
-``rerank`` is off by default. The same rules ground the grammar (``ground``, on by default):
+(``rerank``), how many of the named values a tree uses, and in which order
+(:func:`order_agreement`), rank them (:mod:`toolkit.generators.rerank`). Only the prompt is
+read: the description and the values its action list offers, never the task's goal. The same
+rules ground the grammar (``ground``, on by default):
 :func:`grounded_actions` offers a port only the named values, which keeps the model from
 places and objects nobody mentioned (21.15% -> 26.92% zero-shot with the stage-3 adapter).
 
@@ -54,8 +53,9 @@ def offered_values(actions: Sequence) -> list[str]:
 _START = re.compile(r"\b(from|off|out of)\s+(\w+\s+){0,2}$")
 
 
-def says(description: str, value: str) -> bool:
-    """Whether ``description`` names ``value`` (see the module's rules)."""
+def mention_positions(description: str, value: str) -> list[int]:
+    """Word indexes (in :func:`_words`'s list) where ``description`` names ``value``, first to
+    last; a mention after "from" in the same clause (the start) does not count."""
     from ..synth.words import value_forms
 
     text = " ".join(_words(description))
@@ -78,7 +78,12 @@ def says(description: str, value: str) -> bool:
             if word in parts and set(parts) <= set(window) and \
                     all(any(window[j:j + 2] == list(pair) for j in range(len(window) - 1)) for pair in pairs):
                 starts.append(i)
-    return any(not _START.search(" ".join(words[:i]) + " ") for i in starts)
+    return sorted(i for i in set(starts) if not _START.search(" ".join(words[:i]) + " "))
+
+
+def says(description: str, value: str) -> bool:
+    """Whether ``description`` names ``value`` (see the module's rules)."""
+    return bool(mention_positions(description, value))
 
 
 def named_values(description: str, actions: Sequence) -> list[str]:
@@ -122,12 +127,38 @@ def used_values(tree: str, values: Iterable[str]) -> set[str]:
     return used
 
 
+def named_in_order(description: str, named: Sequence[str]) -> list[str]:
+    """``named`` in the order the description first names them (values it never names are left out)."""
+    first = {value: mention_positions(description, value) for value in named}
+    return sorted((v for v in named if first[v]), key=lambda v: first[v][0])
+
+
+def used_in_order(tree: str, values: Sequence[str]) -> list[str]:
+    """Those of ``values`` the tree uses (as :func:`used_values` counts a use), in the order the
+    document first uses them."""
+    order: dict[str, None] = {}
+    for tag in re.finditer(r"<\s*([A-Za-z_][\w.]*)([^>]*)>", tree):
+        name = tag.group(1).casefold()
+        attributes = re.findall(r'=\s*"([^"]*)"', tag.group(2))
+        items = set(attributes) | {item for value in attributes for item in value.split(";") if item}
+        for value in values:
+            if value in items or (len(value) > 2 and value.casefold().replace("_", "") in name):
+                order.setdefault(value, None)
+    return list(order)
+
+
+def order_agreement(tree: str, description: str, named: Sequence[str]) -> int:
+    """How many named values the tree uses in the order the description names them: the longest
+    common subsequence of the two orders. "Reception, then the open-plan area, then back to the
+    dock" answered by a tree that docks first scores 2, not 3."""
+    said, used = named_in_order(description, named), used_in_order(tree, named)
+    lengths = [[0] * (len(used) + 1) for _ in range(len(said) + 1)]
+    for i, a in enumerate(said):
+        for j, b in enumerate(used):
+            lengths[i + 1][j + 1] = lengths[i][j] + 1 if a == b else max(lengths[i][j + 1], lengths[i + 1][j])
+    return lengths[-1][-1]
+
+
 def coverage(tree: str, named: Sequence[str]) -> int:
     """How many of the ``named`` values the tree uses."""
     return len(used_values(tree, named))
-
-
-def best_by_coverage(texts: Sequence[str], named: Sequence[str]) -> int:
-    """Index of the text that uses the most named values; the earliest wins a tie."""
-    scores = [coverage(text, named) for text in texts]
-    return max(range(len(texts)), key=lambda i: (scores[i], -i)) if texts else 0

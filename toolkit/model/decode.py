@@ -50,6 +50,7 @@ class Sample:
     seconds: float = 0.0
     closed: bool = False     # the token budget ran out and the closer finished the document
     finished: bool = True    # the document is complete (always true when constrained)
+    token_ids: list[int] = field(default_factory=list)  # the completion's tokens, as decoded
 
 
 @dataclass
@@ -278,9 +279,33 @@ class Decoder:
             text = self.tokenizer.decode(rows[i], skip_special_tokens=True) + suffix[i]
             stats.samples.append(Sample(text=text, tokens=len(rows[i]), forced=forced[i], steps=steps[i],
                                         seconds=row_seconds[i] or stats.seconds, closed=closed[i],
-                                        finished=finished[i] or closed[i],
+                                        finished=finished[i] or closed[i], token_ids=list(rows[i]),
                                         drafted=drafted if i == 0 else 0, accepted=accepted if i == 0 else 0))
         return stats
+
+    def log_likelihood(self, prompt_ids: list[int], continuations: list[list[int]]) -> list[float]:
+        """The model's log-probability of each continuation after ``prompt_ids``, unconstrained
+        (the grammar is not applied): how likely the model itself finds an answer, whatever decoding
+        drew it. The prompt is run once; each continuation goes on from its cache, which is cut back
+        to the prompt after it. An empty continuation scores 0."""
+        import torch
+
+        scores: list[float] = []
+        with torch.inference_mode():
+            out = self.model(input_ids=torch.tensor([list(prompt_ids)]), use_cache=True, logits_to_keep=1)
+            past, last = out.cache, out.logits[0, -1].float()
+            for ids in continuations:
+                ids = list(ids)
+                if not ids:
+                    scores.append(0.0)
+                    continue
+                step = self.model(input_ids=torch.tensor([ids]), cache=past, use_cache=True)
+                logits = torch.cat([last.unsqueeze(0), step.logits[0, :-1].float()])
+                chosen = torch.log_softmax(logits, dim=-1)[torch.arange(len(ids)), torch.tensor(ids)]
+                scores.append(float(chosen.sum()))
+                past = step.cache
+                past.crop(-len(ids))  # back to the prompt (this transformers crops by a negative count)
+        return scores
 
     # ------------------------------------------------------------------ speculation
     def _draft(self, matcher, row: list[int], prompt_ids: list[int], ports, size: int, limit: int) -> "_Draft":
