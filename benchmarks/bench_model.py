@@ -7,7 +7,9 @@ interleaved task by task so that load on the machine hits every configuration al
 * ``grammar``       grammar-constrained, one token per forward pass, fp32;
 * ``grammar+jf``    constrained with jump-forward (forced tokens fed with the next pass), fp32;
 * ``grammar+jf bf16`` the same with bf16 weights;
-* ``k=3 batch``     three constrained samples in one batched call, against three calls in a row;
+* ``k=3 batch``     three constrained samples in one batched call (each row jumping forward as far
+                    as its grammar allows), against the same batch without jump-forward
+                    (``k=3 batch no-jf``) and against three calls in a row;
 * ``no KV cache``   a short greedy run recomputing the whole sequence at every step.
 
 Printed per configuration: completion tokens per second of decoding (prefill excluded), latency
@@ -73,7 +75,7 @@ def main(argv=None) -> int:
     # spread over domains and levels: every len/tasks-th task
     step = max(1, len(files) // max(1, args.tasks))
     chosen = [load_task(p) for p in files[::step][: args.tasks]]
-    configs = ["free", "grammar", "grammar+jf", "grammar+jf bf16", "k=3 batch", "k=3 sequential"]
+    configs = ["free", "grammar", "grammar+jf", "grammar+jf bf16", "k=3 batch", "k=3 batch no-jf", "k=3 sequential"]
     rows = {c: {"tokens": 0, "decode_s": 0.0, "latency": [], "valid": 0, "trees": 0, "grammar_s": 0.0,
                 "steps": 0} for c in configs}
     compile_s = []
@@ -96,6 +98,9 @@ def main(argv=None) -> int:
                                                     max_new_tokens=args.max_new_tokens),
             "k=3 batch": lambda: [dec32.sample(ids, k=3, grammar=g32, actions=request.actions, temperature=0.7,
                                                max_new_tokens=args.max_new_tokens, seed=1)],
+            "k=3 batch no-jf": lambda: [dec32.sample(ids, k=3, grammar=g32, actions=request.actions,
+                                                     temperature=0.7, max_new_tokens=args.max_new_tokens, seed=1,
+                                                     jump_forward=False)],
             "k=3 sequential": lambda: [dec32.sample(ids, grammar=g32, actions=request.actions, temperature=0.7,
                                                     max_new_tokens=args.max_new_tokens, seed=s) for s in (1, 2, 3)],
         }

@@ -16,6 +16,7 @@ import pytest
 from toolkit.cli import main
 from toolkit.errors import BtgenError
 from toolkit.generators import GenerationRequest, get_generator, request_for_task
+from toolkit.generators.btgenbot2 import model_prompt
 from toolkit.generators.registry import available_generators
 from toolkit.model.cache import MARKER, embedded_dir, ensure_embedded, is_converted
 from toolkit.model.locate import embedded_gguf
@@ -105,6 +106,51 @@ def test_constrained_batch_of_two_validates(generator):
     adapter_note = (SHIPPED_ADAPTER / "adapter_config.json").is_file()
     assert adapter_note or any("no trained adapter" in note for note in info["notes"])
     assert info["constrained"] is True
+
+
+def test_a_batch_jumps_forward_row_by_row_with_the_logits_of_a_lone_row(generator):
+    """k samples jump forward each as far as its own grammar allows; a row that feeds fewer tokens
+    is padded and masked. Every real token a row was fed must get the logits it gets when that
+    row's text is run alone, and the forced tokens must save passes."""
+    import torch
+
+    loaded, decoder = generator.decoder()
+    request = request_for_task(load_task("nav-medium-02"))
+    prompt = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    grammar = decoder.compiled(request.actions)
+    calls = []
+    real = decoder.model
+
+    class Spy:
+        def __getattr__(self, name):
+            return getattr(real, name)
+
+        def __call__(self, **kwargs):
+            out = real(**kwargs)
+            calls.append((kwargs["input_ids"], kwargs.get("attention_mask"), out.logits.clone()))
+            return out
+
+    decoder.model = Spy()
+    try:
+        stats = decoder.sample(prompt, k=3, grammar=grammar, actions=request.actions, max_new_tokens=96,
+                               temperature=1.0, seed=3)
+    finally:
+        decoder.model = real
+    assert all(s.forced > 0 and s.steps < s.tokens for s in stats.samples)
+    assert any(inputs.shape[1] > 1 for inputs, _, _ in calls[1:])        # some passes fed several tokens
+    assert len({s.forced for s in stats.samples}) > 1 or len({s.text for s in stats.samples}) > 1
+    head = calls[0][0][0].tolist()
+    for row, sample in enumerate(stats.samples):
+        fed, seen = [], []
+        for inputs, attention, logits in calls[1:]:
+            width = inputs.shape[1]
+            real_tokens = attention[row, -width:].bool()
+            fed += inputs[row][real_tokens].tolist()
+            seen.append(logits[row][real_tokens])
+        with torch.inference_mode():
+            alone = real(input_ids=torch.tensor([head + fed])).logits[0, len(head):].float()
+        assert torch.allclose(torch.cat(seen).float(), alone, atol=1e-3)
+        assert sample.text.startswith(decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True))
 
 
 def test_repair_answers_in_the_repair_form(generator):

@@ -9,7 +9,9 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   (``find_jump_forward_tokens``: ``location="`` after ``<MoveTo``, a closing tag's name) are
   accepted at once and fed with the chosen token in the same forward pass, so they cost no
   sequential step. With k samples the rows advance in lockstep in one batch (one forward pass
-  for all rows); jump-forward is then skipped, because rows would need different lengths.
+  for all rows); a row that feeds fewer tokens than another in a step is padded at its end,
+  and the pads are masked out of every later step (an attention mask over the whole cache,
+  and each row's own position ids), so every row jumps forward as far as its grammar lets it.
   With ``speculate`` (greedy, one sample) the pass also carries a draft: a guess of the next
   tokens from :attr:`Decoder.drafts` (an n-gram table of training trees,
   :mod:`toolkit.model.drafts`) or, without one, prompt lookup (the tokens that followed the
@@ -145,8 +147,8 @@ class Decoder:
         if grammar is not None and child_rules is None:
             child_rules = child_rules_for(actions)
         k = max(1, int(k))
-        jump = jump_forward and grammar is not None and k == 1
-        draft_size = int(speculate) if jump and not (temperature and temperature > 0) else 0
+        jump = jump_forward and grammar is not None
+        draft_size = int(speculate) if jump and k == 1 and not (temperature and temperature > 0) else 0
         drafted = accepted = 0
         matchers = [xgr.GrammarMatcher(grammar, terminate_without_stop_token=True) for _ in range(k)] \
             if grammar is not None else None
@@ -164,13 +166,17 @@ class Decoder:
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
 
         first = list(prompt_ids)
-        if jump:  # the document frame is forced: prefill it with the prompt
+        if jump:  # the document frame is forced (the same for every row): prefill it with the prompt
             head = matchers[0].find_jump_forward_tokens()
-            for token in head:
-                matchers[0].accept_token(token)
-            rows[0].extend(head)
-            forced[0] += len(head)
+            for i in range(k):
+                for token in head:
+                    matchers[i].accept_token(token)
+                rows[i].extend(head)
+                forced[i] += len(head)
             first += head
+        ragged = jump and k > 1   # rows may feed different numbers of tokens in one pass
+        attention = torch.ones(k, len(first), dtype=torch.long) if ragged else None
+        positions = [len(first)] * k
         with torch.inference_mode():
             t0 = time.perf_counter()
             out = self.model(input_ids=torch.tensor([first]), use_cache=True, logits_to_keep=1)
@@ -252,12 +258,18 @@ class Decoder:
                     draft = self._draft(matchers[0], rows[0], list(prompt_ids), ports, draft_size, limit)
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
-                # every row feeds one token, except k == 1 with jump-forward (several) and a draft
+                # every row feeds its token and the tokens it forces (k == 1: and a draft)
                 # with a draft, the logits from the position before it to the end score it
                 scored = len(draft.tokens) + 1 if draft and draft.checks else 1
-                out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=scored)
-                past = out.cache
-                logits = out.logits[:, -1, :].float()
+                if ragged:
+                    out, attention = self._ragged_step(feed, past, attention, positions, pad)
+                    past = out.cache
+                    ends = torch.tensor([len(f) - 1 for f in feed])
+                    logits = out.logits[torch.arange(k), ends, :].float()
+                else:
+                    out = self.model(input_ids=torch.tensor(feed), cache=past, use_cache=True, logits_to_keep=scored)
+                    past = out.cache
+                    logits = out.logits[:, -1, :].float()
                 if draft:
                     kept = self._verify(out.logits[0], draft)
                     accepted += sum(1 for at, _, _ in draft.checks if at < kept)
@@ -306,6 +318,27 @@ class Decoder:
                 past = step.cache
                 past.crop(-len(ids))  # back to the prompt (this transformers crops by a negative count)
         return scores
+
+    def _ragged_step(self, feed: list[list[int]], past, attention, positions: list[int], pad: int):
+        """One forward pass for rows that feed different numbers of tokens: each row is padded at
+        its end to the longest, the pads are masked (now and, through ``attention``, in every later
+        pass) and each row's position ids count its own tokens only. Returns the model's output
+        (logits for every fed position) and the grown attention mask; ``positions`` advances."""
+        import torch
+
+        width = max(len(f) for f in feed)
+        ids = torch.full((len(feed), width), pad, dtype=torch.long)
+        fresh = torch.zeros(len(feed), width, dtype=torch.long)
+        where = torch.zeros(len(feed), width, dtype=torch.long)
+        for i, tokens in enumerate(feed):
+            ids[i, :len(tokens)] = torch.tensor(tokens)
+            fresh[i, :len(tokens)] = 1
+            where[i] = torch.arange(positions[i], positions[i] + width)
+            positions[i] += len(tokens)
+        attention = torch.cat([attention, fresh], dim=1)
+        out = self.model(input_ids=ids, attention_mask=attention, position_ids=where, cache=past, use_cache=True,
+                         logits_to_keep=width)
+        return out, attention
 
     # ------------------------------------------------------------------ speculation
     def _draft(self, matcher, row: list[int], prompt_ids: list[int], ports, size: int, limit: int) -> "_Draft":
