@@ -101,7 +101,8 @@ def test_grounded_ports_offer_only_the_named_values():
 
 def test_grounding_keeps_every_value_a_reference_tree_needs_on_most_tasks():
     """Over the benchmark: the reference tree's values are all named, and so survive grounding, on
-    46 of the 52 tasks (the rest need a door's waypoint or a place said only as 'its west end')."""
+    51 of the 52 tasks: the places beside a named door are kept with it, and ``manip-hard-05``'s
+    "park cubes on any free spot" names no spot."""
     from pathlib import Path
 
     tasks = sorted(p.stem for p in Path("specs/tasks").glob("*.yaml"))
@@ -116,7 +117,18 @@ def test_grounding_keeps_every_value_a_reference_tree_needs_on_most_tasks():
         needed = used_values(task.reference_path().read_text(), offered_values(request.actions))
         if needed - kept:
             lost.append(task_id)
-    assert len(lost) <= 6, lost
+    assert lost == ["manip-hard-05"], lost
+
+
+def test_a_named_door_keeps_the_places_beside_it():
+    door = load_world("warehouse").bindings()["door"]
+    opener = ActionSpec("OpenDoor", ports=[PortSpec("door", type="door", required=True, values=door)])
+    grounded = grounded_actions("Drive to the packing station through door A.", [MOVE, opener])
+    assert grounded[0].port("location").values == ["door_a_west", "door_a_east", "packing"]   # in the world's order
+    assert grounded[1].port("door").values == ["door_a"]
+    # without a door port nothing says which names are doors: no waypoint is added
+    assert grounded_actions("Drive to the packing station through door A.", [MOVE])[0].port("location").values \
+        == ["packing"]
 
 
 def test_a_start_position_is_not_named():

@@ -95,12 +95,17 @@ def grounded_actions(description: str, actions: Sequence) -> list:
     """Copies of ``actions`` whose world-bound ports offer only the values ``description`` names,
     for a port that takes at least one of them; other ports keep all their values. A grammar
     compiled from them (``btgenbot2``'s ``ground`` option) cannot write a place or an object the
-    operator never mentioned."""
+    operator never mentioned. A named door also grounds the places on either side of it (those
+    whose name is the door's and a side, ``door_a_west`` for ``door_a``): going "through door A"
+    means passing them, and the worlds name them so."""
     import copy
 
     from ..synth.words import WORLD_BOUND
 
     named = set(named_values(description, actions))
+    doors = {v for action in actions for port in getattr(action, "ports", ()) or ()
+             if getattr(port, "type", None) == "door" for v in port.values or () if v in named}
+    named |= {v for v in offered_values(actions) if any(v.startswith(door + "_") for door in doors)}
     grounded = []
     for action in actions:
         action = copy.deepcopy(action)
