@@ -16,9 +16,11 @@ each breaking the ties of the one before:
    (:meth:`~toolkit.model.decode.Decoder.log_likelihood`): among trees that agree as well with
    the description, the one the model finds likeliest;
 
-and the earliest candidate (the greedy one) wins what is left. Measured on the stage-3 adapter's
-greedy tree plus eight samples per task, this order chose a passing tree for 18 of the 52 tasks
-(greedy decoding alone: 15).
+and the earliest candidate (the greedy one) wins what is left. Scored offline on the stage-3
+adapter's greedy tree plus eight samples per task, this order chose a passing tree for 18 of the
+52 tasks (greedy decoding alone: 15); run in the suite with samples of its own
+(``--generator-option rerank=9``) it passed 15, at ten times the time per tree, which is why
+``rerank`` is off by default: nothing in the prompt tells the passing samples apart.
 """
 
 from __future__ import annotations
