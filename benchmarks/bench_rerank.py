@@ -26,6 +26,7 @@ import argparse
 import collections
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -76,10 +77,10 @@ def main(argv=None) -> int:
         counts = collections.Counter(" ".join(a["tree"].split()) for a in pool)
         picks = {
             "greedy": 0,
-            "named": best_candidate([type(f)(f.named, 0, 0.0) for f in found]),
-            "named+order": best_candidate([type(f)(f.named, f.order, 0.0) for f in found]),
+            "named": best_candidate([replace(f, order=0, likelihood=0.0) for f in found]),
+            "named+order": best_candidate([replace(f, likelihood=0.0) for f in found]),
             "ranking": best_candidate(found),
-            "likelihood": best_candidate([type(f)(0, 0, f.likelihood) for f in found]),
+            "likelihood": best_candidate([replace(f, named=0, order=0) for f in found]),
             "most frequent": max(range(len(pool)), key=lambda i: (counts[" ".join(pool[i]["tree"].split())], -i)),
         }
         for rule in rules:

@@ -120,16 +120,7 @@ def grounded_actions(description: str, actions: Sequence) -> list:
 
 def used_values(tree: str, values: Iterable[str]) -> set[str]:
     """Those of ``values`` the tree text uses: as an attribute value, a loop queue item, or in a node's name."""
-    attributes = set()
-    for value in re.findall(r'=\s*"([^"]*)"', tree):
-        attributes.add(value)
-        attributes.update(item for item in value.split(";") if item)
-    names = " ".join(re.findall(r"<\s*([A-Za-z_][\w.]*)", tree)).casefold()
-    used = set()
-    for value in values:
-        if value in attributes or (len(value) > 2 and value.casefold().replace("_", "") in names):
-            used.add(value)
-    return used
+    return set(used_in_order(tree, values))
 
 
 def named_in_order(description: str, named: Sequence[str]) -> list[str]:
@@ -138,11 +129,17 @@ def named_in_order(description: str, named: Sequence[str]) -> list[str]:
     return sorted((v for v in named if first[v]), key=lambda v: first[v][0])
 
 
-def used_in_order(tree: str, values: Sequence[str]) -> list[str]:
-    """Those of ``values`` the tree uses (as :func:`used_values` counts a use), in the order the
-    document first uses them."""
+#: an element's start tag: its name, then its attributes (a quoted value may hold ">"; the text may end mid-tag)
+_TAG = re.compile(r'<\s*([A-Za-z_][\w.]*)((?:[^>"]|"[^"]*(?:"|$))*)(?:>|$)')
+
+
+def used_in_order(tree: str, values: Iterable[str]) -> list[str]:
+    """Those of ``values`` the tree uses, in the order the document first uses them: a value is
+    used as an attribute value, a loop queue item (``a;b``), or in a node's name (``GoToDock``
+    uses ``dock``)."""
+    values = list(values)
     order: dict[str, None] = {}
-    for tag in re.finditer(r"<\s*([A-Za-z_][\w.]*)([^>]*)>", tree):
+    for tag in _TAG.finditer(tree):
         name = tag.group(1).casefold()
         attributes = re.findall(r'=\s*"([^"]*)"', tag.group(2))
         items = set(attributes) | {item for value in attributes for item in value.split(";") if item}

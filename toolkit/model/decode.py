@@ -176,7 +176,6 @@ class Decoder:
             first += head
         ragged = jump and k > 1   # rows may feed different numbers of tokens in one pass
         attention = torch.ones(k, len(first), dtype=torch.long) if ragged else None
-        positions = [len(first)] * k
         with torch.inference_mode():
             t0 = time.perf_counter()
             out = self.model(input_ids=torch.tensor([first]), use_cache=True, logits_to_keep=1)
@@ -262,7 +261,7 @@ class Decoder:
                 # with a draft, the logits from the position before it to the end score it
                 scored = len(draft.tokens) + 1 if draft and draft.checks else 1
                 if ragged:
-                    out, attention = self._ragged_step(feed, past, attention, positions, pad)
+                    out, attention = self._ragged_step(feed, past, attention, pad)
                     past = out.cache
                     ends = torch.tensor([len(f) - 1 for f in feed])
                     logits = out.logits[torch.arange(k), ends, :].float()
@@ -319,22 +318,20 @@ class Decoder:
                 past.crop(-len(ids))  # back to the prompt (this transformers crops by a negative count)
         return scores
 
-    def _ragged_step(self, feed: list[list[int]], past, attention, positions: list[int], pad: int):
+    def _ragged_step(self, feed: list[list[int]], past, attention, pad: int):
         """One forward pass for rows that feed different numbers of tokens: each row is padded at
         its end to the longest, the pads are masked (now and, through ``attention``, in every later
-        pass) and each row's position ids count its own tokens only. Returns the model's output
-        (logits for every fed position) and the grown attention mask; ``positions`` advances."""
+        pass) and each row's position ids count its own tokens only (the ones ``attention`` keeps).
+        Returns the model's output (logits for every fed position) and the grown attention mask."""
         import torch
 
         width = max(len(f) for f in feed)
         ids = torch.full((len(feed), width), pad, dtype=torch.long)
         fresh = torch.zeros(len(feed), width, dtype=torch.long)
-        where = torch.zeros(len(feed), width, dtype=torch.long)
         for i, tokens in enumerate(feed):
             ids[i, :len(tokens)] = torch.tensor(tokens)
             fresh[i, :len(tokens)] = 1
-            where[i] = torch.arange(positions[i], positions[i] + width)
-            positions[i] += len(tokens)
+        where = attention.sum(dim=1, keepdim=True) + torch.arange(width)
         attention = torch.cat([attention, fresh], dim=1)
         out = self.model(input_ids=ids, attention_mask=attention, position_ids=where, cache=past, use_cache=True,
                          logits_to_keep=width)
