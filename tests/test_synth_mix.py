@@ -124,12 +124,17 @@ def test_one_shot_record_takes_the_nearest_other_tree(tmp_path):
     assert prompt_text(new) == expected
 
 
-def test_build_mix_is_deterministic_and_appends(tmp_path):
+def trips() -> list[dict]:
+    """Two-stop trips between five places: 20 records."""
     places = ["dock", "packing", "shelf_a", "shelf_b", "staging"]
-    records = [record(f"Drive to {a}, then to {b}.",
-                      f'<Sequence>\n      <MoveTo location="{a}"/>\n      <MoveTo location="{b}"/>\n    </Sequence>',
-                      ident=f"{a}-{b}")
-               for a in places for b in places if a != b]
+    return [record(f"Drive to {a}, then to {b}.",
+                   f'<Sequence>\n      <MoveTo location="{a}"/>\n      <MoveTo location="{b}"/>\n    </Sequence>',
+                   ident=f"{a}-{b}")
+            for a in places for b in places if a != b]
+
+
+def test_build_mix_is_deterministic_and_appends(tmp_path):
+    records = trips()
     records.append(record("Drive to shelf B, then to the west door or else the east aisle, then dock.",
                           GUARDED_TRIP, ident="guarded"))
     train = tmp_path / "train.jsonl"
@@ -141,6 +146,22 @@ def test_build_mix_is_deterministic_and_appends(tmp_path):
     # one tree holds a fallback, so one recovery record of the three asked for
     assert kinds == [("one-shot", None)] * 4 + [("repair", "retry")] * 5 + [("repair", "recovery")]
     assert build_mix(train, repairs=5, one_shot=4, recoveries=3, seed=4) != first
+
+
+def test_focus_keeps_one_source_and_replays_a_seeded_share_of_the_others(tmp_path):
+    records = trips()
+    for r in records[:6]:
+        r["source"] = "motif"
+    train = tmp_path / "train.jsonl"
+    train.write_text("".join(json.dumps(r) + "\n" for r in records))
+    mixed = build_mix(train, repairs=0, one_shot=0, focus="motif", replay=4, seed=1)
+    assert mixed[:6] == records[:6]
+    replayed = mixed[6:]
+    assert len(replayed) == 4 and all(r["source"] == "grammar" and r in records for r in replayed)
+    assert build_mix(train, repairs=0, one_shot=0, focus="motif", replay=4, seed=1) == mixed
+    with pytest.raises(BtgenError) as caught:
+        build_mix(train, repairs=0, one_shot=0, focus="nothing")
+    assert caught.value.diagnostics[0].code == "U001" and "grammar, motif" in caught.value.diagnostics[0].hint
 
 
 def test_mix_command_writes_the_file_and_reports_user_errors(tmp_path, capsys):

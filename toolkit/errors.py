@@ -69,6 +69,7 @@ CODES: dict[str, tuple[str, str]] = {
     "G205": ("tree too large", "the tree has more nodes than the limit"),
     "G206": ("unused BehaviorTree", "the tree is never reached from the main tree"),
     "G207": ("blackboard key nothing provides", "the blackboard does not hold the key: write it first (an output port, SetBlackboard or Script) or use a literal"),
+    "G208": ("blackboard key written on some paths only", "an earlier alternative may fail before writing the key: write it before the Fallback (or in every alternative), or use a literal"),
     # --- migration ----------------------------------------------------------------
     "M001": ("v3 construct not migrated", "btgen migrate left it in place: rewrite it by hand for v4 (see the reason)"),
     # --- CLI usage --------------------------------------------------------------

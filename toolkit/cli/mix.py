@@ -36,6 +36,11 @@ def register(subparsers) -> None:
                         help="retry repair records to add (default 800)")
     parser.add_argument("--recoveries", type=int, default=800, metavar="N",
                         help="fallback repair records to add, as many as the split's trees allow (default 800)")
+    parser.add_argument("--focus", metavar="SOURCE", default=None,
+                        help="keep only TRAIN's records of this source (e.g. motif) plus --replay others: "
+                             "the data of a later training stage")
+    parser.add_argument("--replay", type=int, default=0, metavar="N",
+                        help="with --focus, N records of the other sources kept beside them (default 0)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.set_defaults(func=run)
@@ -52,6 +57,7 @@ def run(args) -> int:
             print(f"mix: {message} ({time.perf_counter() - started:.1f} s)", file=sys.stderr, flush=True)
 
     records = build_mix(args.train, repairs=args.repairs, one_shot=args.one_shot, recoveries=args.recoveries,
+                        focus=args.focus, replay=args.replay,
                         seed=args.seed, progress=progress)
     try:
         path = write_mix(records, args.out)

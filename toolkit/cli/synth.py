@@ -37,6 +37,9 @@ def register(subparsers) -> None:
                         help="share of template descriptions sent to --paraphrase (default 0.2)")
     parser.add_argument("--max-seeds", type=int, default=None, metavar="N",
                         help="read only the first N records of each corpus (quick trial builds)")
+    parser.add_argument("--motifs", type=int, default=0, metavar="N",
+                        help="add N task-shaped trees with plain-spoken descriptions (battery checks, doors, "
+                             "searches, detours, full bins; toolkit/synth/motifs.py), split on their own (default 0)")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.set_defaults(func=run)
 
@@ -45,6 +48,8 @@ def run(args) -> int:
     from ..errors import BtgenError, error
     from ..synth.pipeline import Config, build, write
 
+    if args.motifs < 0:
+        raise BtgenError(error("U001", "--motifs must be 0 or more"))
     if args.count < 1:
         raise BtgenError(error("U001", "--count must be at least 1"))
     started = time.perf_counter()
@@ -54,11 +59,14 @@ def run(args) -> int:
             print(f"synth: {message} ({time.perf_counter() - started:.1f} s)", file=sys.stderr, flush=True)
 
     config = Config(seed=args.seed, count=args.count, corpus=args.corpus, paraphrase=args.paraphrase,
-                    paraphrase_share=args.paraphrase_share, max_seeds=args.max_seeds)
+                    paraphrase_share=args.paraphrase_share, max_seeds=args.max_seeds,
+                    motifs=args.motifs)
     result = build(config, progress)
     command = f"btgen synth --out {args.out} --seed {args.seed} --corpus {args.corpus} --count {args.count}"
     if args.max_seeds is not None:
         command += f" --max-seeds {args.max_seeds}"
+    if args.motifs:
+        command += f" --motifs {args.motifs}"
     if args.paraphrase:
         command += f" --paraphrase '{args.paraphrase}' --paraphrase-share {args.paraphrase_share}"
     try:

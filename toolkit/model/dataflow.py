@@ -3,7 +3,9 @@
 The grammar (:mod:`toolkit.model.grammar`) is context-free, so it lets any input port take any
 ``{key}``; whether a node has written that key first depends on the text so far. The text order
 of a BT.CPP document is its tick order (pre-order), so "written first" means "bound to an output
-port of an element earlier in the text", the validator's G201/G207 rule. :class:`PointerGuard`
+port of an element earlier in the text" (the validator's G201/G207 rule) *on every path that
+reaches the read* (G208, the rules of :mod:`toolkit.verify.flow`: a Fallback's second child may
+run before its first one wrote anything). :class:`PointerGuard`
 applies that rule to each decoding step, after the grammar's mask: inside an input port's value it
 refuses the tokens that would start or continue a pointer to a key nothing has written yet, or
 that an output of another type wrote (a ``location`` is not an ``object``; ``string`` ports go
@@ -21,9 +23,10 @@ from __future__ import annotations
 import bisect
 import re
 
+from ..verify import flow
+
 # an element being written, inside the quotes of one of its attributes: (name, attribute, value so far)
 _OPEN_VALUE = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s+([^\s=<>/"]+)="([^"]*)$')
-_TAG = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s*/?>')
 _ATTRIBUTE = re.compile(r'([^\s=<>/"]+)="([^"]*)"')
 _POINTER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
 #: how far back an open element can start (attributes are short: see GrammarLimits.max_text)
@@ -38,19 +41,45 @@ def port_signatures(actions) -> dict[str, dict[str, tuple[str, str]]]:
                      for p in a.ports} for a in actions}
 
 
+_ANY_TAG = re.compile(r'<(/?)([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s*(/?)>')
+
+
+def _writes(name: str, attributes: str, ports: dict) -> frozenset:
+    """(key, type) pairs an element's output (or inout) ports bind."""
+    element = ports.get(name, {})
+    found = set()
+    for attribute, value in _ATTRIBUTE.findall(attributes):
+        pointer = _POINTER.fullmatch(value)
+        direction, type_name = element.get(attribute, ("", ""))
+        if pointer and direction in ("output", "inout"):
+            found.add((pointer.group(1), type_name))
+    return frozenset(found)
+
+
 def written_keys(text: str, ports: dict, wanted_type: str = "") -> set[str]:
-    """Keys bound to output (or inout) ports of the complete elements in ``text``, of a type an
-    input port of ``wanted_type`` can read."""
-    keys = set()
-    for tag in _TAG.finditer(text):
-        element = ports.get(tag.group(1), {})
-        for name, value in _ATTRIBUTE.findall(tag.group(2)):
-            pointer = _POINTER.fullmatch(value)
-            direction, type_name = element.get(name, ("", ""))
-            if pointer and direction in ("output", "inout") and \
-                    (type_name == wanted_type or {type_name, wanted_type} & _ANY_TYPES):
-                keys.add(pointer.group(1))
-    return keys
+    """Keys certain to be written when the next element after ``text`` (an unfinished document)
+    starts, on every path that reaches it, bound to output (or inout) ports of a type an input port
+    of ``wanted_type`` can read."""
+    # a frame per open element: [kind, what it started with (plus its own writes), its children's success sets]
+    frames: list[list] = [[flow.SEQUENCE, frozenset(), frozenset(), []]]
+    for tag in _ANY_TAG.finditer(text):
+        closing, name, attributes, empty = tag.groups()
+        if closing:
+            if len(frames) == 1:
+                continue
+            kind, start, base, outs = frames.pop()
+            frames[-1][3].append(flow.success_set(kind, start if kind == flow.LOOP else base, outs))
+            continue
+        kind, _, parent_base, parent_outs = frames[-1]
+        start = flow.child_entry(kind, parent_base, parent_outs)
+        writes = _writes(name, attributes, ports)
+        if empty:
+            parent_outs.append(start | writes)
+        else:
+            frames.append([flow.kind_of(name), start, start | writes, []])
+    kind, _, base, outs = frames[-1]
+    return {key for key, type_name in flow.child_entry(kind, base, outs)
+            if type_name == wanted_type or {type_name, wanted_type} & _ANY_TYPES}
 
 
 def _input_type(ports: dict, element: str, attribute: str) -> str | None:

@@ -129,6 +129,15 @@ def card(result, command: str) -> str:
         "migrate and validate, plus the BTGenBot-v1 trees) of at most 16 nodes, described by the templates.",
         f"* `grammar-inferred`: trees sampled by the grammar over the node vocabulary of "
         f"{corpus.get('vocabularies', 0)} mined palettes, with attribute sets the mined trees used.",
+        *([] if not stats["sources"].get("motif") else [
+            "* `motif` (`--motifs N`): task-shaped trees (a battery check before or during a trip, a door on the "
+            "way that may be shut or stuck, a skipped stop behind a shut door, a branch on whether an object "
+            "is there, a search over places, a detour, a fallback drop-off, a full bin, a job already done, a "
+            "grasp that may slip, a tower, a cube found by colour) over the shipped worlds, each described in "
+            "one of several plain-spoken phrasings that say why a step may fail (`toolkit/synth/motifs.py`); "
+            "up to 40 records per tree skeleton, split on their own so the other records' split is unchanged. "
+            "Their descriptions leave implied steps implied (\"put the cube in the bin\" is a Pick and a "
+            "Place), so the per-behaviour mention check does not apply to them."]),
         "",
         "The corpora themselves are read from `--corpus` and never copied; only what is derived is here.",
         "",

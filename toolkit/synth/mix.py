@@ -226,9 +226,14 @@ def one_shot_record(record: dict, corpus: Path) -> dict | None:
 
 
 def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int = 0, seed: int = 0,
+              focus: str | None = None, replay: int = 0,
               progress: Callable[[str], None] | None = None) -> list[dict]:
     """The training split's records followed by ``one_shot`` one-shot records, ``repairs`` retry
-    repair records and ``recoveries`` recovery repair records."""
+    repair records and ``recoveries`` recovery repair records.
+
+    With ``focus`` (a record ``source``, e.g. ``motif``), the split is first narrowed to that source's
+    records plus ``replay`` records drawn (seeded) from the others: a later training stage on new data
+    that keeps rehearsing the old, so the adapter does not forget it."""
     from .pipeline import read_records, record_palette
 
     path = Path(train)
@@ -238,6 +243,16 @@ def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int
     if min(repairs, one_shot, recoveries) < 0:
         raise BtgenError(error("U001", "--one-shot, --repairs and --recoveries take a count of records, 0 or more"))
     records = read_records(path)
+    if focus is not None:
+        focused = [r for r in records if r.get("source") == focus]
+        if not focused:
+            sources = sorted({str(r.get("source")) for r in records})
+            raise BtgenError(error("U001", f"no record of {path} has source {focus!r}", file=str(path),
+                                   hint=f"its sources: {', '.join(sources)}"))
+        others = [r for r in records if r.get("source") != focus]
+        rehearsed = random.Random(f"{seed}:replay").sample(others, min(max(replay, 0), len(others)))
+        records = focused + rehearsed
+        (progress or (lambda message: None))(f"focus on {focus}: {len(focused)} records, {len(rehearsed)} replayed")
     out = [dict(r) for r in records]
     say = progress or (lambda message: None)
     makers = {"one-shot": lambda record, rng: one_shot_record(record, path),

@@ -55,6 +55,8 @@ from .seeds import Seed, btgenbot_seeds, tse_seeds
 
 MAX_DESCRIBED = 16
 PER_SKELETON = 12
+#: a motif's skeleton is one everyday pattern; its records differ in values and phrasing
+MOTIF_PER_SKELETON = 40
 DISTRACTOR_SHARE = 0.3
 TEST_SHARE = 0.05
 #: trees drawn per mined palette by the inferred grammar
@@ -76,6 +78,8 @@ class Config:
     paraphrase_share: float = 0.2
     #: read only the first N records of each corpus (quick trial builds and tests)
     max_seeds: int | None = None
+    #: task-shaped trees with plain-spoken descriptions (toolkit/synth/motifs.py), added after the rest
+    motifs: int = 0
 
 
 @dataclass
@@ -205,7 +209,8 @@ class Builder:
     # -- one candidate -----------------------------------------------------------------
     def add(self, rng: random.Random, source: str, doc: Document, palette: Palette, description: str | None,
             family: str, palette_name: str, world: str | None, values: dict, lexicon_palette: str | None,
-            extra: list[str] = (), check_mentions: bool = True, extra_palette: Palette | None = None) -> bool:
+            extra: list[str] = (), check_mentions: bool = True, extra_palette: Palette | None = None,
+            per_skeleton: int = PER_SKELETON) -> bool:
         xml = serialize(doc)
         used = custom_used(doc, palette)
         if lexicon_palette is not None and not all(
@@ -248,7 +253,7 @@ class Builder:
             self.reject("benchmark overlap")
             return False
         key = skeleton(doc, values)
-        if self.skeletons.get(key, 0) >= PER_SKELETON:
+        if self.skeletons.get(key, 0) >= per_skeleton:
             self.reject("skeleton cap")
             return False
         identity = description + "\n" + xml
@@ -333,12 +338,8 @@ class Builder:
             palette, values = shipped_palette(palette_name, world)
             custom = sorted(n for n, m in palette.nodes.items() if not m.builtin)
             worlds.append((palette_name, world, sampler, palette, values, custom, share))
-        start = len(self.records)
-        i = 0
-        while len(self.records) - start < count:
-            if i > count * 20:
-                raise BtgenError(error("D003", f"only {len(self.records) - start} of {count} grammar samples "
-                                               "passed the checks"))
+
+        def attempt(i: int) -> None:
             x = random.Random(f"{seed}:world:{i}").random()
             for palette_name, world, sampler, palette, values, custom, share in worlds:
                 x -= share
@@ -348,6 +349,32 @@ class Builder:
             doc = sampler(rng, values).document()
             self.add(rng, "grammar", doc, palette, None, "", palette_name, world, values, palette_name,
                      extra=custom)
+
+        self._draw(count, "grammar", attempt)
+
+    def motifs(self, count: int) -> None:
+        """Task-shaped trees (``toolkit/synth/motifs.py``), each skeleton allowed more phrasings than the grammar's."""
+        from .motifs import draw
+
+        def attempt(i: int) -> None:
+            rng = random.Random(f"{self.config.seed}:motif:{i}")
+            name, palette_name, world, xml, description = draw(rng)
+            palette, values = shipped_palette(palette_name, world)
+            custom = sorted(n for n, m in palette.nodes.items() if not m.builtin)
+            self.add(rng, "motif", parse_document(xml), palette, description, "", palette_name, world,
+                     values, palette_name, extra=custom, check_mentions=False, per_skeleton=MOTIF_PER_SKELETON)
+
+        self._draw(count, "motif", attempt)
+
+    def _draw(self, count: int, what: str, attempt: Callable[[int], None]) -> None:
+        """Call ``attempt(0), attempt(1), ...`` until ``count`` records were added (D003 after 20 tries each)."""
+        start = len(self.records)
+        i = 0
+        while len(self.records) - start < count:
+            if i > count * 20:
+                raise BtgenError(error("D003", f"only {len(self.records) - start} of {count} {what} samples "
+                                               "passed the checks"))
+            attempt(i)
             i += 1
 
 
@@ -389,6 +416,9 @@ def build(config: Config, progress: Callable[[str], None] | None = None) -> Buil
             remaining = 0
         builder.progress(f"{len(builder.records)} samples from the corpora; drawing {remaining} from the grammar")
         builder.grammar(remaining)
+        if config.motifs:
+            builder.progress(f"drawing {config.motifs} motif samples")
+            builder.motifs(config.motifs)
     finally:
         if builder.generator is not None:
             builder.generator.close()
@@ -398,7 +428,10 @@ def build(config: Config, progress: Callable[[str], None] | None = None) -> Buil
         first = findings[0]
         raise BtgenError(error("D002", f"{len(findings)} leakage finding(s); first: record {first.record} "
                                        f"{first.kind} overlap with {first.task} ({first.detail})"))
-    train, test = split(records, config.seed)
+    # motifs are split on their own, so adding them leaves the other records' split as it was
+    train, test = split([r for r in records if r["source"] != "motif"], config.seed)
+    motif_train, motif_test = split([r for r in records if r["source"] == "motif"], config.seed)
+    train, test = train + motif_train, test + motif_test
     return Build(train, test, dict(sorted(builder.rejected.items())), corpus, findings)
 
 

@@ -13,7 +13,11 @@ These run after the BT.CPP-equivalent checks pass:
 * G207 (error) instead of G201 in the main tree when the caller says which keys the blackboard
   holds before the first tick (``ValidationOptions.blackboard_keys``) and the key is not one of
   them: the read then fails at run time (BT.CPP's ``getInput`` returns an error) whenever the
-  node is ticked.
+  node is ticked;
+* G208 a ``{key}`` is written earlier in tick order, but not on every path that reaches the
+  read (:mod:`toolkit.verify.flow`: a Fallback's later child runs when an earlier one failed,
+  perhaps before it wrote): an error where G207 would be (the read can fail at run time), a
+  warning otherwise (the key may also come from outside).
 
 The call graph between trees is a networkx graph (cycles are the validator's
 V108); data flow follows BT.CPP's pre-order tick order inside each tree.
@@ -28,6 +32,7 @@ from ..errors import Diagnostic, error, warning
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
+from .flow import LOOP, child_entry, kind_of, success_set
 
 _SEQUENCES = {"Sequence", "SequenceWithMemory", "AsyncSequence", "ReactiveSequence"}
 _FALLBACKS = {"Fallback", "AsyncFallback", "ReactiveFallback"}
@@ -82,6 +87,26 @@ def node_reads_writes(node: Node, model: NodeModel | None) -> tuple[set[str], se
     return reads, writes
 
 
+def guaranteed_keys(root: Node, palette: Palette, models: dict, entry: frozenset = frozenset()) -> dict[int, frozenset]:
+    """``id(node) -> keys`` certain to be written when the node starts, on every path (see ``flow``)."""
+    starts: dict[int, frozenset] = {}
+
+    def visit(node: Node, start: frozenset) -> frozenset:
+        starts[id(node)] = start
+        _, writes = node_reads_writes(node, _model(palette, models, node.type_id))
+        if not node.children:
+            return start | writes
+        kind = kind_of(node.type_id)
+        base = start | writes  # a loop writes its value before each tick of its child
+        outs: list[frozenset] = []
+        for child in node.children:
+            outs.append(visit(child, child_entry(kind, base, outs)))
+        return success_set(kind, start if kind == LOOP else base, outs)
+
+    visit(root, entry)
+    return starts
+
+
 def check_document(doc: Document, palette: Palette, models: dict, options, main_tree: str | None) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     source = doc.source
@@ -105,6 +130,9 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             inputs |= options.blackboard_keys
         written: set[str] = set()
         reported: set[str] = set()
+        certain: dict[int, frozenset] = {}
+        for top in tree.children:
+            certain.update(guaranteed_keys(top, palette, models))
         count = 0
         for node, path in tree.walk():
             count += 1
@@ -125,6 +153,12 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
                     else:
                         out.append(warning("G201", f"{{{key}}} is read before any node of tree {tree_id!r} "
                                                    "writes it", file=source, line=node.line, path=path))
+                for key in sorted((reads & written) - certain.get(id(node), frozenset()) - inputs - reported):
+                    reported.add(key)
+                    message = (f"{{{key}}} is written earlier, but not on every path that reaches this read "
+                               "(an earlier alternative may have failed before writing it)")
+                    out.append((error if closed else warning)("G208", message, file=source, line=node.line,
+                                                              path=path))
             written |= writes
             if model is not None and not node.is_subtree:
                 for attr, value in node.port_attributes().items():

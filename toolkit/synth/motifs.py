@@ -1,0 +1,479 @@
+"""Task-shaped trees with plain-spoken descriptions: the synthetic dataset's ``motif`` source.
+
+The grammar source (``toolkit/synth/grammar.py``) composes random patterns and
+describes them node by node, so its failures are said as "if that fails". An
+operator says *why* a step may fail instead: "if the door is shut and will not
+open, go round", "if the battery is under 30%, charge first", "if the box is not
+there, look on the next shelf". The stage-3 adapter wrote the right shapes for
+easy tasks and wrong ones for every medium task, whose descriptions talk like
+that. Each motif here is one such everyday pattern (a battery check before a
+trip, a door on the way, a branch on what is seen, a search over places, a
+detour, a grasp that may slip, a full bin, a job already done), drawn over a
+shipped world's values and said in one of several phrasings written for this
+module. The phrasings were written after reading which *kinds* of benchmark
+task failed; none copies a benchmark sentence, and the builder's leakage check
+(8-word overlap with any task description, or a tree identical to a reference
+tree) drops any record that comes too close.
+
+A motif is a function ``(rng, world) -> (tree, description)``; the tree is
+nested tuples ``(tag, attributes, children)`` turned into XML here.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Callable
+
+from .words import preposition, value_forms
+
+Tree = tuple  # (tag, {attr: value}, [children])
+
+#: nav worlds: places a route may visit, doors and the places beside them, objects
+NAV = {
+    "warehouse": {
+        "places": ["shelf_a", "shelf_b", "shelf_c", "shelf_d", "packing", "loading", "staging", "aisle_west",
+                   "aisle_east", "aisle_far_east"],
+        "doors": {"door_a": ("door_a_west", "door_a_east")},
+        "rooms": {},
+        "objects": ["box_1", "box_2", "box_3"],
+        "object_places": ["shelf_a", "shelf_b", "shelf_c", "shelf_d", "packing", "loading", "staging"],
+    },
+    "office": {
+        "places": ["reception", "room_101", "meeting", "kitchen", "open_plan", "hall_west", "hall_middle",
+                   "hall_east_end"],
+        "doors": {},
+        "rooms": {"door_101": "room_101", "door_meeting": "meeting", "door_kitchen": "kitchen"},
+        "objects": ["parcel", "toolbox", "mug"],
+        "object_places": ["reception", "room_101", "meeting", "kitchen", "open_plan"],
+    },
+}
+CUBES = ["red_small", "green_medium", "blue_large", "yellow_small", "red_large", "blue_medium", "green_small",
+         "yellow_large"]
+BINS = ["bin_red", "bin_blue", "bin_green", "bin_yellow"]
+SPOTS = ["zone_a", "zone_b", "spot_1", "spot_2", "spot_3", "spot_4", "spot_5", "spot_6"]
+ARM_POSES = ["home", "ready"]
+BATTERY = ["0.2", "0.25", "0.3", "0.4", "0.5", "0.6"]
+
+
+def node(tag: str, children=(), **attributes) -> Tree:
+    return (tag, attributes, list(children))
+
+
+def to_xml(tree: Tree) -> str:
+    """The motif tree as a v4 document with one MainTree, indented as the dataset's trees are."""
+    lines: list[str] = []
+
+    def emit(item: Tree, depth: int) -> None:
+        tag, attributes, children = item
+        text = "".join(f' {k}="{v}"' for k, v in attributes.items())
+        pad = "  " * depth
+        if children:
+            lines.append(f"{pad}<{tag}{text}>")
+            for child in children:
+                emit(child, depth + 1)
+            lines.append(f"{pad}</{tag}>")
+        else:
+            lines.append(f"{pad}<{tag}{text}/>")
+
+    lines.append('<root BTCPP_format="4">')
+    lines.append('  <BehaviorTree ID="MainTree">')
+    emit(tree, 2)
+    lines.append("  </BehaviorTree>")
+    lines.append("</root>")
+    return "\n".join(lines) + "\n"
+
+
+class Say:
+    """Seeded choices of surface forms and phrasings."""
+
+    def __init__(self, rng: random.Random):
+        self.rng = rng
+
+    def one(self, options):
+        return options[self.rng.randrange(len(options))]
+
+    def place(self, value: str) -> str:
+        return self.one(value_forms(value))
+
+    def places(self, values: list[str]) -> str:
+        said = [self.place(v) for v in values]
+        if len(said) == 1:
+            return said[0]
+        return ", ".join(said[:-1]) + self.one((" and then ", ", then ", " and finally ")) + said[-1]
+
+    def put(self, target: str) -> str:
+        """Where a cube is put, with its preposition: "into the red bin", "in zone A", "on spot 3"."""
+        return f"{preposition(target)} {self.place(target)}"
+
+    def percent(self, level: str) -> str:
+        number = float(level)
+        words = {0.5: ["half", "50%"], 0.25: ["a quarter", "25%"]}.get(number, [])
+        return self.one(words + [f"{number * 100:g}%", f"{number * 100:g} percent"])
+
+    def times(self, n: int) -> str:
+        return self.one((str(n), ["zero", "one", "two", "three", "four", "five", "six"][n]))
+
+
+def cap(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def moves(values: list[str]) -> list[Tree]:
+    return [node("MoveTo", location=v) for v in values]
+
+
+def seq(children: list[Tree]) -> Tree:
+    return children[0] if len(children) == 1 else node("Sequence", children)
+
+
+def route(say: Say, world: dict, count: int, exclude=()) -> tuple[list[str], str]:
+    stops = say.rng.sample([p for p in world["places"] if p not in exclude], count)
+    verb = say.one(("go to", "drive to", "head to", "make your way to", "travel to"))
+    return stops, f"{verb} {say.places(stops)}"
+
+
+def charge(say: Say) -> str:
+    return say.one(("go to the dock and charge", "recharge at the dock", "dock and top up the battery",
+                    "head back to the charging dock and charge up", "charge at the docking station"))
+
+
+# ------------------------------------------------------------------------------ navigation
+def battery_first(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    level = say.one(BATTERY)
+    stops, trip = route(say, world, rng.choice((1, 1, 2, 3)))
+    guard = node("Fallback", [node("Inverter", [node("IsBatteryLow", min_battery=level)]),
+                              node("Sequence", [node("GoToDock"), node("Charge")])])
+    tree = node("Sequence", [guard] + moves(stops))
+    low = say.percent(level)
+    text = say.one((
+        f"{cap(trip)}. Before you leave, look at the battery: if it is under {low}, {charge(say)} first.",
+        f"First make sure the battery is not below {low}; if it is, {charge(say)}. After that, {trip}.",
+        f"{cap(trip)}, but if the charge is lower than {low} when you start, {charge(say)} beforehand.",
+        f"Check the battery level before setting off. Below {low}? Then {charge(say)} first. Then {trip}.",
+    ))
+    return tree, text
+
+
+def battery_instead(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    level = say.one(BATTERY)
+    stops, trip = route(say, world, rng.choice((1, 1, 2)))
+    tree = node("IfThenElse", [node("IsBatteryLow", min_battery=level),
+                               node("Sequence", [node("GoToDock"), node("Charge")]), seq(moves(stops))])
+    low = say.percent(level)
+    text = say.one((
+        f"{cap(trip)}, unless the battery is below {low}: in that case skip the trip and {charge(say)}.",
+        f"If the battery has dropped under {low}, do not do the trip at all, just {charge(say)}. Otherwise {trip}.",
+        f"Battery below {low} means no trip: {charge(say)} instead. With enough charge, {trip}.",
+    ))
+    return tree, text
+
+
+def battery_midway(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    level = say.one(BATTERY)
+    first, second = rng.sample(world["places"], 2)
+    guard = node("Fallback", [node("Inverter", [node("IsBatteryLow", min_battery=level)]),
+                              node("Sequence", [node("GoToDock"), node("Charge")])])
+    tree = node("Sequence", [node("MoveTo", location=first), guard, node("MoveTo", location=second)])
+    low = say.percent(level)
+    a, b = say.place(first), say.place(second)
+    text = say.one((
+        f"Go to {a}. Once you are there, check the battery, and if it is under {low}, {charge(say)} "
+        f"before you carry on to {b}.",
+        f"Drive to {a} and then to {b}. On arrival at {a}, look at the battery: below {low}, "
+        f"{charge(say)} on the way.",
+        f"First stop: {a}. Then test the battery; should it read less than {low}, {charge(say)}. "
+        f"Finish at {b}.",
+    ))
+    return tree, text
+
+
+def _door_of(rng, world):
+    """(door, side before it, goal beyond it, how the door is said) in either world."""
+    if world["doors"]:
+        door, (west, east) = rng.choice(sorted(world["doors"].items()))
+        before = rng.choice((west, east))
+        goal = rng.choice([p for p in world["places"]])
+        return door, before, goal
+    door, room = rng.choice(sorted(world["rooms"].items()))
+    return door, None, room
+
+
+def door_through(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    door, before, goal = _door_of(rng, world)
+    check = node("Fallback", [node("IsDoorOpen", door=door), node("OpenDoor", door=door)])
+    children = ([node("MoveTo", location=before)] if before else []) + [check, node("MoveTo", location=goal)]
+    tree = node("Sequence", children)
+    d, g = say.place(door), say.place(goal)
+    if before:
+        b = say.place(before)
+        text = say.one((
+            f"Go to {b}, then through {d} to {g}; if the door is closed, open it first.",
+            f"Get to {g} by way of {d}: drive to {b}, open the door if it is shut, then go on.",
+            f"Stop at {b}, check whether {d} is open, open it if not, and drive on to {g}.",
+        ))
+    else:
+        text = say.one((
+            f"Go through {d} into {g}; if the door is closed, open it first.",
+            f"Get to {g}, opening {d} on the way if it is shut.",
+            f"Check whether {d} is open, open it if not, and go on into {g}.",
+        ))
+    return tree, text
+
+
+def door_or_around(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    door, before, goal = _door_of(rng, world)
+    check = node("Fallback", [node("IsDoorOpen", door=door), node("OpenDoor", door=door)])
+    main = node("Sequence", ([node("MoveTo", location=before)] if before else []) +
+                [check, node("MoveTo", location=goal)])
+    detour_via = rng.random() < 0.4
+    via = rng.choice([p for p in world["places"] if p not in (goal, before)])
+    other = node("Sequence", moves([via, goal])) if detour_via else node("MoveTo", location=goal)
+    tree = node("Fallback", [main, other])
+    d, g = say.place(door), say.place(goal)
+    around = f"by way of {say.place(via)}" if detour_via else say.one(("another way", "by the other route",
+                                                                     "the long way round"))
+    approach = f" from {say.place(before)}" if before else ""
+    text = say.one((
+        f"Take the robot to {g} through {d}{approach}. A closed door should be opened; if it cannot be "
+        f"opened, get to {g} {around} instead.",
+        f"Reach {g}. Use {d}{approach}, opening it when it is shut, and if it stays stuck, go {around}.",
+        f"Head for {g} via {d}{approach}. Should the door be closed, open it; if that fails, travel to {g} "
+        f"{around}.",
+    ))
+    return tree, text
+
+
+def door_skip(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    if world["rooms"]:
+        door, room = rng.choice(sorted(world["rooms"].items()))
+    else:
+        door, room = "door_a", rng.choice(("door_a_east", "door_a_west"))
+    after = rng.choice([p for p in world["places"] if p != room])
+    tree = node("IfThenElse", [node("IsDoorOpen", door=door), node("Sequence", moves([room, after])),
+                               node("MoveTo", location=after)])
+    d, r, a = say.place(door), say.place(room), say.place(after)
+    text = say.one((
+        f"Visit {r} and then {a}. If {d} is closed, leave {r} out and go straight to {a}.",
+        f"Look at {d} first: open means you stop at {r} on the way to {a}; shut means you go directly to {a}.",
+        f"Make the rounds to {r} and {a}, skipping {r} whenever {d} is shut.",
+    ))
+    return tree, text
+
+
+def object_branch(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    obj = rng.choice(world["objects"])
+    spot = rng.choice(world["object_places"])
+    yes = rng.choice([p for p in world["places"] if p != spot])
+    home = rng.random() < 0.5
+    no = node("GoToDock") if home else node("MoveTo", location=rng.choice(
+        [p for p in world["places"] if p not in (spot, yes)]))
+    no_text = say.one(("return to the dock", "go back to the dock", "head home to the dock")) if home \
+        else f"go to {say.place(no[1]['location'])}"
+    test = node("IsObjectAt", object=obj, location=spot)
+    if rng.random() < 0.5:
+        branch = node("IfThenElse", [test, node("MoveTo", location=yes), no])
+    else:
+        branch = node("Fallback", [node("Sequence", [test, node("MoveTo", location=yes)]), no])
+    tree = node("Sequence", [node("MoveTo", location=spot), branch])
+    o, s, y = say.place(obj), say.place(spot), say.place(yes)
+    text = say.one((
+        f"Drive to {s} and see whether {o} is there. If it is, carry on to {y}; if not, {no_text}.",
+        f"Go and check {s} for {o}. Found it there? Then go to {y}. Otherwise {no_text}.",
+        f"At {s}, check if {o} has turned up: when it is there, report to {y}, and when it is missing, "
+        f"{no_text}.",
+    ))
+    return tree, text
+
+
+def search(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    obj = rng.choice(world["objects"])
+    spots = rng.sample(world["object_places"], rng.choice((2, 2, 3)))
+    looks = [node("Sequence", [node("MoveTo", location=s), node("DetectObject", object=obj, location="{found}")])
+             for s in spots]
+    report = rng.random() < 0.4
+    end = rng.choice([p for p in world["places"] if p not in spots])
+    tree = node("Fallback", looks)
+    if report:
+        tree = node("Sequence", [tree, node("MoveTo", location=end)])
+    o = say.place(obj)
+    first, rest = say.place(spots[0]), [say.place(s) for s in spots[1:]]
+    then = f" and then come to {say.place(end)}" if report else ""
+    text = say.one((
+        f"Find {o}. Look for it at {first} first; if it is not there, try {' and after that '.join(rest)}{then}.",
+        f"{cap(o)} is missing. Search {first}, then {', then '.join(rest)}, stopping at the first place "
+        f"where you see it{then}.",
+        f"Where is {o}? Check {first}; failing that, {', then '.join(rest)}{then}.",
+    ))
+    return tree, text
+
+
+def detour(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    goal, via = rng.sample(world["places"], 2)
+    tree = node("Fallback", [node("MoveTo", location=goal), node("Sequence", moves([via, goal]))])
+    g, v = say.place(goal), say.place(via)
+    blocked = say.one(("the direct way is blocked", "you cannot get through", "the drive fails",
+                       "something is in the way"))
+    text = say.one((
+        f"Drive to {g}. If {blocked}, go by way of {v} and continue to {g} from there.",
+        f"Get to {g}; should {blocked}, detour through {v} first and then on to {g}.",
+        f"Head straight for {g}, and when {blocked}, take the route past {v} instead.",
+    ))
+    return tree, text
+
+
+def drop_or_else(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    first, second, back = rng.sample(world["places"] + ["dock"], 3)
+    tree = node("Sequence", [node("Fallback", moves([first, second])), node("MoveTo", location=back)])
+    a, b, h = say.place(first), say.place(second), say.place(back)
+    text = say.one((
+        f"Make a delivery to {a} and then return to {h}. If you cannot reach {a}, drop it at {b} instead.",
+        f"Bring this to {a}, or to {b} if {a} cannot be reached, and afterwards come back to {h}.",
+        f"Deliver to {a} (when that is impossible, to {b}) and finish at {h}.",
+    ))
+    return tree, text
+
+
+# ------------------------------------------------------------------------------ manipulation
+def bin_or_spot(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    cube = rng.choice(CUBES)
+    bin_, spot = rng.choice(BINS), rng.choice(SPOTS)
+    tree = node("Sequence", [node("Pick", object=cube), node("Fallback", [
+        node("Sequence", [node("Inverter", [node("IsBinFull", bin=bin_)]), node("Place", object=cube, target=bin_)]),
+        node("Place", object=cube, target=spot)])])
+    c, b, s = say.place(cube), say.place(bin_), say.put(spot)
+    text = say.one((
+        f"Put {c} in {b}, but check the bin first: when it is full, set the cube down {s} instead.",
+        f"Pick up {c} and drop it into {b}; if there is no room left in {b}, put it {s}.",
+        f"Move {c} to {b}. A full bin means it goes {s} instead.",
+    ))
+    return tree, text
+
+
+def already_there(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    cube = rng.choice(CUBES)
+    target = rng.choice(BINS + SPOTS)
+    tree = node("Fallback", [node("IsObjectOn", object=cube, target=target),
+                             node("Sequence", [node("Pick", object=cube), node("Place", object=cube, target=target)])])
+    c, t = say.place(cube), say.put(target)
+    text = say.one((
+        f"{cap(c)} should be {t}. If it already sits there, leave everything alone; otherwise pick it up "
+        f"and put it there.",
+        f"Check whether {c} is {t} already. If not, move it there.",
+        f"Make sure {c} ends up {t}, without touching anything when it is already there.",
+    ))
+    return tree, text
+
+
+def careful_grasp(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    cube = rng.choice(CUBES)
+    target = rng.choice(BINS + SPOTS)
+    n = rng.choice((2, 3, 4, 5))
+    grasp = node("RetryUntilSuccessful", [node("Sequence", [node("Pick", object=cube), node("IsHolding", object=cube)])],
+                 num_attempts=str(n))
+    tree = node("Sequence", [grasp, node("Place", object=cube, target=target)])
+    c, t, k = say.place(cube), say.put(target), say.times(n)
+    text = say.one((
+        f"Put {c} {t}. Grasps are unreliable, so after picking make sure the gripper is holding it, "
+        f"and try again if not, {k} attempts at most.",
+        f"Pick {c}, confirm it is held (retry the grasp up to {k} times if it slipped) and place it {t}.",
+        f"Put {c} {t}; the gripper sometimes loses its hold, so check it holds the cube and re-grasp, "
+        f"up to {k} tries.",
+    ))
+    return tree, text
+
+
+def tower(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    cubes = rng.sample(CUBES, rng.choice((2, 3)))
+    children: list[Tree] = []
+    base = cubes[0]
+    for lower, upper in zip(cubes, cubes[1:]):
+        children += [node("Pick", object=upper), node("Stack", object=upper, on=lower)]
+    pose = rng.choice(ARM_POSES) if rng.random() < 0.6 else None
+    if pose:
+        children.append(node("MoveArmTo", pose=pose))
+    tree = node("Sequence", children)
+    said = [say.place(c) for c in cubes]
+    after = f" Then move the arm to {say.place(pose)}." if pose else ""
+    order = ", then ".join(said[1:])
+    text = say.one((
+        f"Stack a tower on {said[0]}: {order} on top, in that order.{after}",
+        f"Build a stack with {said[0]} as its base and {order} above it.{after}",
+        f"Put {said[1]} on top of {said[0]}" + (f", and {said[2]} on top of {said[1]}" if len(said) > 2 else "")
+        + f".{after}",
+    ))
+    return tree, text
+
+
+def seen_or_other(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    first, second = rng.sample(CUBES, 2)
+    target = rng.choice(BINS + SPOTS)
+    tree = node("IfThenElse", [node("IsObjectVisible", object=first),
+                               node("Sequence", [node("Pick", object=first), node("Place", object=first, target=target)]),
+                               node("Sequence", [node("Pick", object=second), node("Place", object=second, target=target)])])
+    a, b, t = say.place(first), say.place(second), say.put(target)
+    text = say.one((
+        f"Put {a} {t}. If you cannot see {a} on the table, use {b} instead.",
+        f"Look for {a}: when it is visible, put it {t}; when it is not, put {b} there.",
+        f"Place {a} {t}, or {b} if {a} is nowhere to be seen.",
+    ))
+    return tree, text
+
+
+def find_by_colour(rng, world) -> tuple[Tree, str]:
+    say = Say(rng)
+    colour = rng.choice(("red", "green", "blue", "yellow"))
+    target = rng.choice(BINS + SPOTS)
+    size = rng.choice(("any", "any", "small", "medium", "large"))
+    attributes = {"color": colour, "size": size, "object": "{cube}"}
+    tree = node("Sequence", [node("DetectObject", **attributes), node("Pick", object="{cube}"),
+                             node("Place", object="{cube}", target=target)])
+    pose = rng.choice(ARM_POSES) if rng.random() < 0.4 else None
+    if pose:
+        tree[2].append(node("MoveArmTo", pose=pose))
+    kind = f"{colour} cube" if size == "any" else f"{size} {colour} cube"
+    t = say.put(target)
+    after = f", then park the arm at {say.place(pose)}" if pose else ""
+    text = say.one((
+        f"Find a {kind} on the table and put it {t}{after}.",
+        f"Somewhere there is a {kind}; locate it, pick it up and place it {t}{after}.",
+        f"Look for a {kind}, grab it and drop it {t}{after}.",
+    ))
+    return tree, text
+
+
+NAV_MOTIFS: dict[str, Callable] = {
+    "battery_first": battery_first, "battery_instead": battery_instead, "battery_midway": battery_midway,
+    "door_through": door_through, "door_or_around": door_or_around, "door_skip": door_skip,
+    "object_branch": object_branch, "search": search, "detour": detour, "drop_or_else": drop_or_else,
+}
+MANIP_MOTIFS: dict[str, Callable] = {
+    "bin_or_spot": bin_or_spot, "already_there": already_there, "careful_grasp": careful_grasp, "tower": tower,
+    "seen_or_other": seen_or_other, "find_by_colour": find_by_colour,
+}
+
+
+def draw(rng: random.Random) -> tuple[str, str, str, str, str]:
+    """One motif sample: (motif, palette, world, xml, description)."""
+    if rng.random() < 0.6:
+        name = rng.choice(sorted(NAV_MOTIFS))
+        world = rng.choice(("warehouse", "office"))
+        tree, text = NAV_MOTIFS[name](rng, NAV[world])
+        return name, "mobile_base", world, to_xml(tree), text
+    name = rng.choice(sorted(MANIP_MOTIFS))
+    tree, text = MANIP_MOTIFS[name](rng, None)
+    return name, "tabletop_manipulator", "tabletop", to_xml(tree), text
