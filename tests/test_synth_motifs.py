@@ -14,13 +14,14 @@ from toolkit.synth.words import value_forms
 from toolkit.tree.parse import parse_document
 from toolkit.verify.validator import ValidationOptions, validate_text
 
-ALL = {**motifs.NAV_MOTIFS, **motifs.MANIP_MOTIFS}
+ALL = {**motifs.NAV_MOTIFS, **motifs.MANIP_MOTIFS, **{n: f for n, (_, f) in motifs.PLAIN_MOTIFS.items()}}
+MANIP = set(motifs.MANIP_MOTIFS) | {n for n, (domain, _) in motifs.PLAIN_MOTIFS.items() if domain == "manip"}
 
 
 def samples(name: str, count: int = 25):
     for i in range(count):
         rng = random.Random(f"test:{name}:{i}")
-        if name in motifs.MANIP_MOTIFS:
+        if name in MANIP:
             tree, text = ALL[name](rng, None)
             yield "tabletop_manipulator", "tabletop", motifs.to_xml(tree), text
         else:

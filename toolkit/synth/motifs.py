@@ -343,6 +343,32 @@ def drop_or_else(rng, world) -> tuple[Tree, str]:
     return tree, text
 
 
+def errand(rng, world) -> tuple[Tree, str]:
+    """No branch at all: most tasks are a list of stops, and a model that learnt only branches adds some."""
+    say = Say(rng)
+    stops = rng.sample(world["places"], rng.choice((1, 2, 2, 3, 3, 4)))
+    end = rng.choice((None, None, "dock", "GoToDock"))
+    children = moves(stops)
+    if end == "dock":
+        children.append(node("MoveTo", location="dock"))
+    elif end == "GoToDock":
+        children.append(node("GoToDock"))
+    tree = seq(children)
+    said = [say.place(v) for v in stops]
+    listed = say.places(stops)
+    home = "" if end is None else say.one((", and park back on the dock at the end", ", then return to the dock",
+                                           "; finish at the charging dock", ", and head home to the dock afterwards"))
+    start = rng.choice([p for p in world["places"] if p not in stops])
+    text = say.one((
+        f"{cap(say.one(('stop at', 'visit', 'call at', 'go to')))} {listed}{home}.",
+        f"Do a round: {', '.join(said)}{home}.",
+        f"From {say.place(start)}, {say.one(('drive to', 'head over to', 'make your way to'))} {listed}{home}.",
+        f"I need you at {said[0]}" + (f", then at {', then at '.join(said[1:])}" if len(said) > 1 else "")
+        + f"{home}.",
+    ))
+    return tree, text
+
+
 # ------------------------------------------------------------------------------ manipulation
 def bin_or_spot(rng, world) -> tuple[Tree, str]:
     say = Say(rng)
@@ -456,11 +482,43 @@ def find_by_colour(rng, world) -> tuple[Tree, str]:
     return tree, text
 
 
+def pick_and_place(rng, world) -> tuple[Tree, str]:
+    """No branch at all: move one or two cubes, or pick one and hold it at a pose."""
+    say = Say(rng)
+    if rng.random() < 0.25:
+        cube, pose = rng.choice(CUBES), rng.choice(ARM_POSES)
+        tree = node("Sequence", [node("Pick", object=cube), node("MoveArmTo", pose=pose)])
+        c, p = say.place(cube), say.place(pose)
+        text = say.one((f"Pick up {c} and hold it at {p}.", f"Grab {c} and bring it to {p}, keeping hold of it.",
+                        f"Lift {c} and wait at {p} with it in the gripper."))
+        return tree, text
+    cubes = rng.sample(CUBES, rng.choice((1, 1, 2)))
+    targets = [rng.choice(BINS + SPOTS) for _ in cubes]
+    children: list[Tree] = []
+    for cube, target in zip(cubes, targets):
+        children += [node("Pick", object=cube), node("Place", object=cube, target=target)]
+    pose = rng.choice(ARM_POSES) if rng.random() < 0.4 else None
+    if pose:
+        children.append(node("MoveArmTo", pose=pose))
+    tree = node("Sequence", children)
+    jobs = [f"{say.place(c)} {say.put(t)}" for c, t in zip(cubes, targets)]
+    after = f", then send the arm to {say.place(pose)}" if pose else ""
+    text = say.one((
+        f"Put {' and '.join(jobs)}{after}.",
+        f"Move {', then '.join(jobs)}{after}.",
+        f"Tidy up: {'; '.join(jobs)}{after}.",
+    ))
+    return tree, text
+
+
 NAV_MOTIFS: dict[str, Callable] = {
     "battery_first": battery_first, "battery_instead": battery_instead, "battery_midway": battery_midway,
     "door_through": door_through, "door_or_around": door_or_around, "door_skip": door_skip,
     "object_branch": object_branch, "search": search, "detour": detour, "drop_or_else": drop_or_else,
 }
+#: drawn at their own share: without them a motif-trained model puts a branch into plain lists of steps
+PLAIN_MOTIFS: dict[str, tuple[str, Callable]] = {"errand": ("nav", errand), "pick_and_place": ("manip", pick_and_place)}
+PLAIN_SHARE = 0.3
 MANIP_MOTIFS: dict[str, Callable] = {
     "bin_or_spot": bin_or_spot, "already_there": already_there, "careful_grasp": careful_grasp, "tower": tower,
     "seen_or_other": seen_or_other, "find_by_colour": find_by_colour,
@@ -469,6 +527,15 @@ MANIP_MOTIFS: dict[str, Callable] = {
 
 def draw(rng: random.Random) -> tuple[str, str, str, str, str]:
     """One motif sample: (motif, palette, world, xml, description)."""
+    if rng.random() < PLAIN_SHARE:
+        name = rng.choice(sorted(PLAIN_MOTIFS))
+        domain, motif = PLAIN_MOTIFS[name]
+        if domain == "nav":
+            world = rng.choice(("warehouse", "office"))
+            tree, text = motif(rng, NAV[world])
+            return name, "mobile_base", world, to_xml(tree), text
+        tree, text = motif(rng, None)
+        return name, "tabletop_manipulator", "tabletop", to_xml(tree), text
     if rng.random() < 0.6:
         name = rng.choice(sorted(NAV_MOTIFS))
         world = rng.choice(("warehouse", "office"))
