@@ -1,6 +1,6 @@
 """The dataset build: sources, checks, split, files.
 
-:func:`build` draws candidates from four sources, in this order:
+:func:`build` draws candidates from four sources, in this order, and then a fifth when asked:
 
 1. ``btgenbot-v1``: the mined trees of the BTGenBot-v1 records whose summary
    names their nodes, with that summary as the description;
@@ -9,7 +9,11 @@
 3. ``grammar-inferred``: trees drawn by the grammar over each mined tree's
    inferred palette, with the attribute sets that tree used;
 4. ``grammar``: trees drawn over ``mobile_base`` (warehouse and office worlds)
-   and ``tabletop_manipulator`` (tabletop world), until ``count`` is reached.
+   and ``tabletop_manipulator`` (tabletop world), until ``count`` is reached;
+5. ``motif`` (``Config.motifs``): task-shaped trees with plain-spoken descriptions
+   (:mod:`toolkit.synth.motifs`), up to :data:`MOTIF_PER_SKELETON` per skeleton and
+   without the mention check; split on their own, so the first four sources' records
+   and split do not depend on them.
 
 Every candidate must pass, or it is dropped: validation against its own
 action list (:func:`toolkit.verify.validator.validate_text`, graph checks
