@@ -15,8 +15,8 @@ task failed; none copies a benchmark sentence, and the builder's leakage check
 (8-word overlap with any task description, or a tree identical to a reference
 tree) drops any record that comes too close.
 
-A motif is a function ``(rng, world) -> (tree, description)``; the tree is
-nested tuples ``(tag, attributes, children)`` turned into XML here.
+A motif is a function ``(rng, world) -> (tree, description)``; the tree is a
+:class:`toolkit.tree.model.Node`, written out by the project's serializer.
 """
 
 from __future__ import annotations
@@ -24,9 +24,11 @@ from __future__ import annotations
 import random
 from typing import Callable
 
+from ..tree.model import Document, Node, TreeDef
+from ..tree.serialize import serialize
 from .words import preposition, value_forms
 
-Tree = tuple  # (tag, {attr: value}, [children])
+Tree = Node
 
 #: nav worlds: places a route may visit, doors and the places beside them, objects
 NAV = {
@@ -55,32 +57,13 @@ ARM_POSES = ["home", "ready"]
 BATTERY = ["0.2", "0.25", "0.3", "0.4", "0.5", "0.6"]
 
 
-def node(tag: str, children=(), **attributes) -> Tree:
-    return (tag, attributes, list(children))
+def node(tag: str, children=(), **attributes) -> Node:
+    return Node(tag, attributes, list(children))
 
 
-def to_xml(tree: Tree) -> str:
-    """The motif tree as a v4 document with one MainTree, indented as the dataset's trees are."""
-    lines: list[str] = []
-
-    def emit(item: Tree, depth: int) -> None:
-        tag, attributes, children = item
-        text = "".join(f' {k}="{v}"' for k, v in attributes.items())
-        pad = "  " * depth
-        if children:
-            lines.append(f"{pad}<{tag}{text}>")
-            for child in children:
-                emit(child, depth + 1)
-            lines.append(f"{pad}</{tag}>")
-        else:
-            lines.append(f"{pad}<{tag}{text}/>")
-
-    lines.append('<root BTCPP_format="4">')
-    lines.append('  <BehaviorTree ID="MainTree">')
-    emit(tree, 2)
-    lines.append("  </BehaviorTree>")
-    lines.append("</root>")
-    return "\n".join(lines) + "\n"
+def to_xml(tree: Node) -> str:
+    """The motif tree as a v4 document with one MainTree, written by the project's serializer."""
+    return serialize(Document({"BTCPP_format": "4"}, [TreeDef("MainTree", [tree], {"ID": "MainTree"})]))
 
 
 class Say:
@@ -275,7 +258,7 @@ def object_branch(rng, world) -> tuple[Tree, str]:
     no = node("GoToDock") if home else node("MoveTo", location=rng.choice(
         [p for p in world["places"] if p not in (spot, yes)]))
     no_text = say.one(("return to the dock", "go back to the dock", "head home to the dock")) if home \
-        else f"go to {say.place(no[1]['location'])}"
+        else f"go to {say.place(no.attributes['location'])}"
     test = node("IsObjectAt", object=obj, location=spot)
     if rng.random() < 0.5:
         branch = node("IfThenElse", [test, node("MoveTo", location=yes), no])
@@ -470,7 +453,7 @@ def find_by_colour(rng, world) -> tuple[Tree, str]:
                              node("Place", object="{cube}", target=target)])
     pose = rng.choice(ARM_POSES) if rng.random() < 0.4 else None
     if pose:
-        tree[2].append(node("MoveArmTo", pose=pose))
+        tree.children.append(node("MoveArmTo", pose=pose))
     kind = f"{colour} cube" if size == "any" else f"{size} {colour} cube"
     t = say.put(target)
     after = f", then park the arm at {say.place(pose)}" if pose else ""
