@@ -226,6 +226,8 @@ def test_grammar_refuses_what_the_validator_refuses(compiler):
     assert not accepts('<OpenDoor door="door_a"/>')                # not offered
     assert not accepts('<Detect object="cube"/>')                  # output bound to a literal
     assert not accepts('<Sequence></Sequence>')                    # a control needs a child
+    assert not accepts('<Fallback><MoveTo location="dock"/></Fallback>')  # a fallback without an alternative
+    assert accepts('<Fallback><MoveTo location="dock"/><MoveTo location="packing"/></Fallback>')
     assert not accepts('<Inverter><MoveTo location="dock"/><MoveTo location="dock"/></Inverter>')
     assert not accepts('<RetryUntilSuccessful num_attempts="2.5x"><MoveTo location="dock"/></RetryUntilSuccessful>')
     deep = '<MoveTo location="dock"/>'
@@ -259,7 +261,8 @@ def test_closing_suffix_closes_a_cut_document():
     assert between_elements(text)
     assert [name for name, _ in open_elements(text)] == ["root", "BehaviorTree", "Sequence", "Fallback"]
     suffix = closing_suffix(text, [])
-    assert suffix == f"<{FILLER}/></Fallback></Sequence></BehaviorTree></root>"
+    # an empty fallback gets two fillers: the grammar asks for two children (one is that child alone)
+    assert suffix == f"<{FILLER}/><{FILLER}/></Fallback></Sequence></BehaviorTree></root>"
     palette = small_palette("palette: empty\nnodes: {}\n")
     assert validate_text(text + suffix, palette).valid
     assert not between_elements('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><MoveTo location="do')

@@ -39,7 +39,7 @@ def split():
 def test_files_are_there_and_small_enough():
     sizes = {name: (DATA / name).stat().st_size for name in FILES}
     assert all(size < 25 * 2 ** 20 for size in sizes.values()), sizes
-    assert sum(sizes.values()) < 20 * 2 ** 20, sizes
+    assert sum(sizes.values()) < 24 * 2 ** 20, sizes
 
 
 def test_records_have_the_same_keys_and_our_instruction(split):

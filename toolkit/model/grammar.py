@@ -32,9 +32,11 @@ from dataclasses import dataclass
 
 from ..porttypes import NODE_STATUS_VALUES
 
-#: built-in controls the grammar offers: (name, min children, max children or None for the limit)
-CONTROLS = (("Sequence", 1, None), ("Fallback", 1, None), ("ReactiveSequence", 1, None),
-            ("ReactiveFallback", 1, None), ("Parallel", 1, None), ("IfThenElse", 2, 3))
+#: built-in controls the grammar offers: (name, min children, max children or None for the limit).
+#: A fallback needs two: with one child it is that child, so a model that closes a fallback after
+#: its first child (a guard with no alternative, the trip after it dropped) has lost a branch.
+CONTROLS = (("Sequence", 1, None), ("Fallback", 2, None), ("ReactiveSequence", 1, None),
+            ("ReactiveFallback", 2, None), ("Parallel", 1, None), ("IfThenElse", 2, 3))
 #: built-in decorators: name -> required ports (name, type)
 DECORATORS = {"Inverter": (), "ForceSuccess": (), "ForceFailure": (), "KeepRunningUntilFailure": (),
               "RetryUntilSuccessful": (("num_attempts", "int"),), "Repeat": (("num_cycles", "int"),),

@@ -132,8 +132,11 @@ def card(result, command: str) -> str:
         *([] if not stats["sources"].get("motif") else [
             "* `motif` (`--motifs N`): task-shaped trees (a battery check before or during a trip, a door on the "
             "way that may be shut or stuck, a skipped stop behind a shut door, a branch on whether an object "
-            "is there, a search over places, a detour, a fallback drop-off, a full bin, a job already done, a "
-            "grasp that may slip, a tower, a cube found by colour) over the shipped worlds, each described in "
+            "is there, a search over places (looking more than once where the camera may miss), a detour, a "
+            "fallback drop-off, a battery watched during a trip, a path replanned while driving, a recovery "
+            "before a retry, a patrol that returns, a full bin, a bin filled until full, a job already done, a "
+            "grasp that may slip, a covered cube, a drop from above, a tower, a cube found by colour, cubes "
+            "sorted by colour or size) over the shipped worlds, each described in "
             "one of several plain-spoken phrasings that say why a step may fail (`toolkit/synth/motifs.py`); "
             "up to 40 records per tree skeleton, split on their own so the other records' split is unchanged. "
             "Their descriptions leave implied steps implied (\"put the cube in the bin\" is a Pick and a "

@@ -125,6 +125,9 @@ def battery_first(rng, world) -> tuple[Tree, str]:
     say = Say(rng)
     level = say.one(BATTERY)
     stops, trip = route(say, world, rng.choice((1, 1, 2, 3)))
+    if rng.random() < 0.35:  # "from A to B": the start is where the robot is, not a stop
+        start = rng.choice([p for p in world["places"] if p not in stops])
+        trip = f"{say.one(('drive', 'go', 'travel'))} from {say.place(start)} to {say.places(stops)}"
     guard = node("Fallback", [node("Inverter", [node("IsBatteryLow", min_battery=level)]),
                               node("Sequence", [node("GoToDock"), node("Charge")])])
     tree = node("Sequence", [guard] + moves(stops))
@@ -142,6 +145,9 @@ def battery_instead(rng, world) -> tuple[Tree, str]:
     say = Say(rng)
     level = say.one(BATTERY)
     stops, trip = route(say, world, rng.choice((1, 1, 2)))
+    if rng.random() < 0.35:
+        start = rng.choice([p for p in world["places"] if p not in stops])
+        trip = f"{say.one(('take the robot', 'send the robot', 'drive'))} from {say.place(start)} to {say.places(stops)}"
     tree = node("IfThenElse", [node("IsBatteryLow", min_battery=level),
                                node("Sequence", [node("GoToDock"), node("Charge")]), seq(moves(stops))])
     low = say.percent(level)
@@ -326,6 +332,142 @@ def drop_or_else(rng, world) -> tuple[Tree, str]:
     return tree, text
 
 
+def monitored_trip(rng, world) -> tuple[Tree, str]:
+    """The battery watched during the whole trip, not only at the start: a reactive guard."""
+    say = Say(rng)
+    level = say.one(BATTERY)
+    stops, trip = route(say, world, rng.choice((2, 3, 3)))
+    watched = node("ReactiveSequence", [node("Inverter", [node("IsBatteryLow", min_battery=level)]),
+                                        seq(moves(stops))])
+    tree = node("Fallback", [watched, node("Sequence", [node("GoToDock"), node("Charge")])])
+    low = say.percent(level)
+    text = say.one((
+        f"{cap(trip)}. Keep watching the battery all along; as soon as it falls below {low}, give up the "
+        f"round and {charge(say)}.",
+        f"{cap(trip)} while monitoring the charge the whole time: if it ever drops under {low}, stop "
+        f"where you are and {charge(say)}.",
+        f"Watch the battery continuously and {trip}. The moment it reads less than {low}, abandon the trip "
+        f"and {charge(say)}.",
+    ))
+    return tree, text
+
+
+def look_again(rng, world) -> tuple[Tree, str]:
+    """A search whose camera may miss the object: look several times at each place."""
+    say = Say(rng)
+    obj = rng.choice(world["objects"])
+    spots = rng.sample(world["object_places"], rng.choice((1, 2, 2, 3)))
+    n = rng.choice((2, 3, 4))
+    looks = [node("Sequence", [node("MoveTo", location=s), node("RetryUntilSuccessful", [
+        node("DetectObject", object=obj, location="{found}")], num_attempts=str(n))]) for s in spots]
+    found = looks[0] if len(looks) == 1 else node("Fallback", looks)
+    end = rng.choice([p for p in world["places"] if p not in spots]) if rng.random() < 0.6 else None
+    tree = node("Sequence", [found, node("MoveTo", location=end)]) if end else found
+    o, k = say.place(obj), say.times(n)
+    where = say.place(spots[0]) + "".join(f", then {say.place(s)}" for s in spots[1:])
+    then = f" Afterwards go to {say.place(end)} to report." if end else ""
+    text = say.one((
+        f"Look for {o} at {where}. The camera is unreliable, so at each place look up to {k} times "
+        f"before moving on.{then}",
+        f"Search {where} for {o}, trying the detection as many as {k} times per place.{then}",
+        f"Find {o}: check {where}, and since a single look can miss it, repeat the look up to {k} "
+        f"times at every stop.{then}",
+    ))
+    return tree, text
+
+
+def replan_trip(rng, world) -> tuple[Tree, str]:
+    """Driving while the path is replanned at a fixed rate, one leg per goal."""
+    say = Say(rng)
+    goals = rng.sample(world["places"], rng.choice((1, 2, 2)))
+    hz = rng.choice(("0.5", "1.0", "2.0"))
+    legs = [node("PipelineSequence", [node("RateController", [node("ComputePathToPose", goal=g, path="{path}")],
+                                           hz=hz), node("FollowPath", path="{path}")]) for g in goals]
+    tree = seq(legs)
+    rate = say.one({"0.5": ("every two seconds", "at 0.5 Hz"), "1.0": ("once a second", "every second", "at 1 Hz"),
+                    "2.0": ("twice a second", "at 2 Hz")}[hz])
+    where = say.places(goals)
+    text = say.one((
+        f"Drive to {where}, replanning the path {rate} as you go, since the way may change.",
+        f"Go to {where}. Do not trust a single plan: recompute it {rate} while following it.",
+        f"Navigate to {where} with a path that is planned again {rate} during the drive.",
+    ))
+    return tree, text
+
+
+def plan_recover(rng, world) -> tuple[Tree, str]:
+    """Plan and follow a path; on failure run a recovery and try again, a bounded number of times."""
+    say = Say(rng)
+    goal = rng.choice(world["places"])
+    n = rng.choice((1, 2, 3, 4))
+    kind = rng.choice(("costmap", "wait", "backup", "spin"))
+    recovery = {"costmap": node("ClearEntireCostmap"), "wait": node("Wait", wait_duration="2.0"),
+                "backup": node("BackUp", backup_dist="0.5", backup_speed="0.1"),
+                "spin": node("Spin", spin_dist="1.57")}[kind]
+    said = {"costmap": say.one(("clear the costmap", "wipe the costmap")),
+            "wait": say.one(("wait two seconds", "pause for 2 seconds")),
+            "backup": say.one(("back up half a metre", "reverse 0.5 m")),
+            "spin": say.one(("turn on the spot a quarter turn", "spin 1.57 radians"))}[kind]
+    if rng.random() < 0.5:
+        attempt = node("Sequence", [node("ComputePathToPose", goal=goal, path="{path}"),
+                                    node("FollowPath", path="{path}")])
+        how = "Plan a path to {g} and follow it"
+    else:
+        attempt = node("MoveTo", location=goal)
+        how = "Drive to {g}"
+    tree = node("RecoveryNode", [attempt, recovery], number_of_retries=str(n))
+    g, k = say.place(goal), say.times(n)
+    text = say.one((
+        f"{how.format(g=g)}. When it fails, {said} and try again, at most {k} times.",
+        f"{how.format(g=g)}; each time that does not work, {said} before retrying (up to {k} retries).",
+        f"{how.format(g=g)}, recovering from a failure by having the robot {said} and then trying once more; "
+        f"allow {k} such recoveries.",
+    ))
+    return tree, text
+
+
+def stuck_or_wait(rng, world) -> tuple[Tree, str]:
+    """Two recoveries told apart: stuck means detour, anything else means wait and retry."""
+    say = Say(rng)
+    goal, via = rng.sample(world["places"], 2)
+    n = rng.choice((2, 3, 4))
+    recovery = node("Fallback", [node("Sequence", [node("IsStuck"), node("MoveTo", location=via)]),
+                                 node("Wait", wait_duration="1.0")])
+    tree = node("RecoveryNode", [node("MoveTo", location=goal), recovery], number_of_retries=str(n))
+    g, v, k = say.place(goal), say.place(via), say.times(n)
+    text = say.one((
+        f"Go to {g}. If the robot is stuck, move it over to {v} and carry on from there; for any other "
+        f"failure just wait a second and retry. At most {k} retries.",
+        f"Head for {g}, retrying up to {k} times: when it has got stuck, first go to {v}; otherwise pause "
+        f"for one second before the next try.",
+    ))
+    return tree, text
+
+
+def there_and_back(rng, world) -> tuple[Tree, str]:
+    """A patrol that returns: out, along, back; or laps between two places."""
+    say = Say(rng)
+    a, b = rng.sample(world["places"], 2)
+    if rng.random() < 0.5:
+        tree = node("Sequence", moves([a, b, a]))
+        x, y = say.place(a), say.place(b)
+        text = say.one((
+            f"Go out to {x}, drive over to {y}, and come back to {x}.",
+            f"Patrol once: start by going to {x}, walk to {y}, then return to {x}.",
+            f"Visit {x} and {y}, and finish back at {x}.",
+        ))
+        return tree, text
+    n = rng.choice((2, 3, 4))
+    tree = node("Repeat", [node("Sequence", moves([a, b]))], num_cycles=str(n))
+    x, y, k = say.place(a), say.place(b), say.times(n)
+    text = say.one((
+        f"Patrol between {x} and {y}, {k} laps in all.",
+        f"Go back and forth: {x}, then {y}, and repeat that {k} times.",
+        f"Do {k} rounds of {x} followed by {y}.",
+    ))
+    return tree, text
+
+
 def errand(rng, world) -> tuple[Tree, str]:
     """No branch at all: most tasks are a list of stops, and a model that learnt only branches adds some."""
     say = Say(rng)
@@ -405,10 +547,13 @@ def careful_grasp(rng, world) -> tuple[Tree, str]:
 
 
 def tower(rng, world) -> tuple[Tree, str]:
+    """A stack built bottom up: each upper cube is picked and stacked on the one below (never on itself)."""
     say = Say(rng)
     cubes = rng.sample(CUBES, rng.choice((2, 3)))
     children: list[Tree] = []
-    base = cubes[0]
+    spot = rng.choice(SPOTS) if rng.random() < 0.35 else None
+    if spot:
+        children += [node("Pick", object=cubes[0]), node("Place", object=cubes[0], target=spot)]
     for lower, upper in zip(cubes, cubes[1:]):
         children += [node("Pick", object=upper), node("Stack", object=upper, on=lower)]
     pose = rng.choice(ARM_POSES) if rng.random() < 0.6 else None
@@ -417,14 +562,24 @@ def tower(rng, world) -> tuple[Tree, str]:
     tree = node("Sequence", children)
     said = [say.place(c) for c in cubes]
     after = f" Then move the arm to {say.place(pose)}." if pose else ""
+    where = f" {say.put(spot)}" if spot else ""
     order = ", then ".join(said[1:])
-    text = say.one((
-        f"Stack a tower on {said[0]}: {order} on top, in that order.{after}",
-        f"Build a stack with {said[0]} as its base and {order} above it.{after}",
-        f"Put {said[1]} on top of {said[0]}" + (f", and {said[2]} on top of {said[1]}" if len(said) > 2 else "")
-        + f".{after}",
-    ))
-    return tree, text
+    layers = f"{said[0]} at the bottom" + (f", {said[1]} in the middle and {said[2]} on top" if len(said) > 2
+                                            else f" and {said[1]} on top")
+    options = [
+        f"Build a tower{where}: {layers}.{after}",
+        f"Make a stack{where} with {layers}.{after}",
+    ]
+    if not spot:
+        options += [
+            f"Stack a tower on {said[0]}: {order} on top, in that order.{after}",
+            f"Build a stack with {said[0]} as its base and {order} above it.{after}",
+            f"Put {said[1]} on top of {said[0]}" + (f", and {said[2]} on top of {said[1]}" if len(said) > 2 else "")
+            + f".{after}",
+        ]
+    else:
+        options.append(f"Set {said[0]} down{where} and stack {order} on it, bottom to top.{after}")
+    return tree, say.one(options)
 
 
 def seen_or_other(rng, world) -> tuple[Tree, str]:
@@ -465,6 +620,99 @@ def find_by_colour(rng, world) -> tuple[Tree, str]:
     return tree, text
 
 
+def sort_group(rng, world) -> tuple[Tree, str]:
+    """Every cube of a colour (or a size) into a bin, without naming the cubes: detect, pick, place, repeated."""
+    say = Say(rng)
+    prop = rng.choice(("color", "size"))
+    kinds = rng.sample(("red", "green", "blue", "yellow") if prop == "color" else ("small", "medium", "large"),
+                       rng.choice((1, 2, 2)))
+    bins = rng.sample(BINS, len(kinds))
+    counts = [rng.choice((1, 2, 2, 3)) for _ in kinds]
+    rounds = []
+    for kind, bin_, count in zip(kinds, bins, counts):
+        body = node("Sequence", [node("DetectObject", **{prop: kind, "object": "{cube}"}), node("Pick", object="{cube}"),
+                                 node("Place", object="{cube}", target=bin_)])
+        rounds.append(body if count == 1 else node("Repeat", [body], num_cycles=str(count)))
+    tree = seq(rounds)
+    jobs = []
+    for kind, bin_, count in zip(kinds, bins, counts):
+        noun = f"{kind} cube" + ("" if count == 1 else "s")
+        many = {1: "the", 2: say.one(("both", "the two"))}.get(count, f"all {say.times(count)}")
+        jobs.append(f"{many} {noun} into {say.place(bin_)}")
+    text = say.one((
+        f"Sort by {'colour' if prop == 'color' else 'size'}: {'; '.join(jobs)}.",
+        f"Clear the table of {' and '.join(k for k in kinds)} cubes: {', and '.join(jobs)}.",
+        f"Find and move {' and '.join(jobs)}, whichever cubes those are.",
+    ))
+    return tree, text
+
+
+def uncover(rng, world) -> tuple[Tree, str]:
+    """A cube that may be covered by another: move the cover off first, only when it is there."""
+    say = Say(rng)
+    cube, cover = rng.sample(CUBES, 2)
+    spot = rng.choice(SPOTS)
+    target = rng.choice([t for t in BINS + SPOTS if t != spot])
+    tree = node("Sequence", [
+        node("Fallback", [node("IsObjectVisible", object=cube),
+                          node("Sequence", [node("Pick", object=cover), node("Place", object=cover, target=spot)])]),
+        node("Pick", object=cube), node("Place", object=cube, target=target)])
+    c, v, s, t = say.place(cube), say.place(cover), say.put(spot), say.put(target)
+    text = say.one((
+        f"Move {c} {t}. It might be buried under {v}; in that case first set {v} down {s}.",
+        f"Put {c} {t}. When {v} is lying on it, lift {v} off and put it {s} before you start; "
+        f"when {c} is clear, leave {v} alone.",
+        f"Get {c} {t}, first moving {v} out of the way ({s}) if it covers {c}.",
+    ))
+    return tree, text
+
+
+def drop_over(rng, world) -> tuple[Tree, str]:
+    """Carry a cube over a bin and let go, instead of placing it."""
+    say = Say(rng)
+    cube, bin_ = rng.choice(CUBES), rng.choice(BINS)
+    tree = node("Sequence", [node("Pick", object=cube), node("MoveArmTo", pose=bin_), node("OpenGripper")])
+    c, b = say.place(cube), say.place(bin_)
+    text = say.one((
+        f"Pick up {c}, hold it above {b} and open the gripper to drop it in.",
+        f"Drop {c} into {b} from above: take it, swing the arm over the bin, and release.",
+        f"Grab {c}, move the arm over {b} and let it fall by opening the gripper.",
+    ))
+    return tree, text
+
+
+def fill_bin(rng, world) -> tuple[Tree, str]:
+    """Put cubes into a bin until it is full, checking before every cube."""
+    say = Say(rng)
+    bin_ = rng.choice(BINS)
+    n = rng.choice((3, 4, 5, 6))
+    prop = rng.choice((None, None, "color", "size"))
+    detect = {"object": "{cube}"}
+    kind = "cube"
+    if prop:
+        value = rng.choice(("red", "green", "blue", "yellow") if prop == "color" else ("small", "medium", "large"))
+        detect[prop] = value
+        kind = f"{value} cube"
+    one = node("Sequence", [node("DetectObject", **detect), node("Pick", object="{cube}"),
+                            node("Place", object="{cube}", target=bin_)])
+    tree = node("RetryUntilSuccessful", [node("Fallback", [node("IsBinFull", bin=bin_), node("ForceFailure", [one])])],
+                num_attempts=str(n))
+    pose = rng.choice(ARM_POSES) if rng.random() < 0.5 else None
+    if pose:
+        tree = node("Sequence", [tree, node("MoveArmTo", pose=pose)])
+    b, k = say.place(bin_), say.times(n)
+    after = f" When you are done, move the arm to {say.place(pose)}." if pose else ""
+    text = say.one((
+        f"Keep putting any {kind} you find into {b} until the bin is full; check it before each one, and "
+        f"try at most {k} rounds.{after}",
+        f"Fill {b} with {kind}s from the table, stopping as soon as it is full (it may be full already), "
+        f"at most {k} cubes.{after}",
+        f"Load {kind}s into {b} one at a time, looking at whether it is full before every cube; "
+        f"no more than {k} goes.{after}",
+    ))
+    return tree, text
+
+
 def pick_and_place(rng, world) -> tuple[Tree, str]:
     """No branch at all: move one or two cubes, or pick one and hold it at a pose."""
     say = Say(rng)
@@ -498,13 +746,16 @@ NAV_MOTIFS: dict[str, Callable] = {
     "battery_first": battery_first, "battery_instead": battery_instead, "battery_midway": battery_midway,
     "door_through": door_through, "door_or_around": door_or_around, "door_skip": door_skip,
     "object_branch": object_branch, "search": search, "detour": detour, "drop_or_else": drop_or_else,
+    "monitored_trip": monitored_trip, "look_again": look_again, "replan_trip": replan_trip,
+    "plan_recover": plan_recover, "stuck_or_wait": stuck_or_wait, "there_and_back": there_and_back,
 }
 #: drawn at their own share: without them a motif-trained model puts a branch into plain lists of steps
 PLAIN_MOTIFS: dict[str, tuple[str, Callable]] = {"errand": ("nav", errand), "pick_and_place": ("manip", pick_and_place)}
 PLAIN_SHARE = 0.3
 MANIP_MOTIFS: dict[str, Callable] = {
     "bin_or_spot": bin_or_spot, "already_there": already_there, "careful_grasp": careful_grasp, "tower": tower,
-    "seen_or_other": seen_or_other, "find_by_colour": find_by_colour,
+    "seen_or_other": seen_or_other, "find_by_colour": find_by_colour, "sort_group": sort_group,
+    "uncover": uncover, "drop_over": drop_over, "fill_bin": fill_bin,
 }
 
 
