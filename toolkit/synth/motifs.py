@@ -10,8 +10,11 @@ that. Each motif here is one such everyday pattern (a battery check before a
 trip, a door on the way, a branch on what is seen, a search over places, a
 detour, a grasp that may slip, a full bin, a job already done), drawn over a
 shipped world's values and said in one of several phrasings written for this
-module. The phrasings were written after reading which *kinds* of benchmark
-task failed; none copies a benchmark sentence, and the builder's leakage check
+module. A second batch (a battery watched during a trip, repeated looks,
+replanning, recovery before a retry, patrols that return, sorting, a covered
+cube, a drop from above, filling a bin, towers said bottom up) followed what
+the stage-5 adapter still failed. The phrasings were written after reading
+which *kinds* of benchmark task failed; none copies a benchmark sentence, and the builder's leakage check
 (8-word overlap with any task description, or a tree identical to a reference
 tree) drops any record that comes too close.
 
