@@ -58,6 +58,8 @@ BINS = ["bin_red", "bin_blue", "bin_green", "bin_yellow"]
 SPOTS = ["zone_a", "zone_b", "spot_1", "spot_2", "spot_3", "spot_4", "spot_5", "spot_6"]
 ARM_POSES = ["home", "ready"]
 BATTERY = ["0.2", "0.25", "0.3", "0.4", "0.5", "0.6"]
+#: the values DetectObject's colour and size ports take, by port
+CUBE_PROPERTIES = {"color": ("red", "green", "blue", "yellow"), "size": ("small", "medium", "large")}
 
 
 def node(tag: str, children=(), **attributes) -> Node:
@@ -118,6 +120,12 @@ def route(say: Say, world: dict, count: int, exclude=()) -> tuple[list[str], str
     return stops, f"{verb} {say.places(stops)}"
 
 
+def from_start(say: Say, world: dict, stops: list[str], verbs: tuple[str, ...]) -> str:
+    """A trip said "from A to B": A is where the robot already is, so it is no stop of the tree."""
+    start = say.rng.choice([p for p in world["places"] if p not in stops])
+    return f"{say.one(verbs)} from {say.place(start)} to {say.places(stops)}"
+
+
 def charge(say: Say) -> str:
     return say.one(("go to the dock and charge", "recharge at the dock", "dock and top up the battery",
                     "head back to the charging dock and charge up", "charge at the docking station"))
@@ -128,9 +136,8 @@ def battery_first(rng, world) -> tuple[Tree, str]:
     say = Say(rng)
     level = say.one(BATTERY)
     stops, trip = route(say, world, rng.choice((1, 1, 2, 3)))
-    if rng.random() < 0.35:  # "from A to B": the start is where the robot is, not a stop
-        start = rng.choice([p for p in world["places"] if p not in stops])
-        trip = f"{say.one(('drive', 'go', 'travel'))} from {say.place(start)} to {say.places(stops)}"
+    if rng.random() < 0.35:
+        trip = from_start(say, world, stops, ("drive", "go", "travel"))
     guard = node("Fallback", [node("Inverter", [node("IsBatteryLow", min_battery=level)]),
                               node("Sequence", [node("GoToDock"), node("Charge")])])
     tree = node("Sequence", [guard] + moves(stops))
@@ -149,8 +156,7 @@ def battery_instead(rng, world) -> tuple[Tree, str]:
     level = say.one(BATTERY)
     stops, trip = route(say, world, rng.choice((1, 1, 2)))
     if rng.random() < 0.35:
-        start = rng.choice([p for p in world["places"] if p not in stops])
-        trip = f"{say.one(('take the robot', 'send the robot', 'drive'))} from {say.place(start)} to {say.places(stops)}"
+        trip = from_start(say, world, stops, ("take the robot", "send the robot", "drive"))
     tree = node("IfThenElse", [node("IsBatteryLow", min_battery=level),
                                node("Sequence", [node("GoToDock"), node("Charge")]), seq(moves(stops))])
     low = say.percent(level)
@@ -603,7 +609,7 @@ def seen_or_other(rng, world) -> tuple[Tree, str]:
 
 def find_by_colour(rng, world) -> tuple[Tree, str]:
     say = Say(rng)
-    colour = rng.choice(("red", "green", "blue", "yellow"))
+    colour = rng.choice(CUBE_PROPERTIES["color"])
     target = rng.choice(BINS + SPOTS)
     size = rng.choice(("any", "any", "small", "medium", "large"))
     attributes = {"color": colour, "size": size, "object": "{cube}"}
@@ -627,8 +633,7 @@ def sort_group(rng, world) -> tuple[Tree, str]:
     """Every cube of a colour (or a size) into a bin, without naming the cubes: detect, pick, place, repeated."""
     say = Say(rng)
     prop = rng.choice(("color", "size"))
-    kinds = rng.sample(("red", "green", "blue", "yellow") if prop == "color" else ("small", "medium", "large"),
-                       rng.choice((1, 2, 2)))
+    kinds = rng.sample(CUBE_PROPERTIES[prop], rng.choice((1, 2, 2)))
     bins = rng.sample(BINS, len(kinds))
     counts = [rng.choice((1, 2, 2, 3)) for _ in kinds]
     rounds = []
@@ -693,7 +698,7 @@ def fill_bin(rng, world) -> tuple[Tree, str]:
     detect = {"object": "{cube}"}
     kind = "cube"
     if prop:
-        value = rng.choice(("red", "green", "blue", "yellow") if prop == "color" else ("small", "medium", "large"))
+        value = rng.choice(CUBE_PROPERTIES[prop])
         detect[prop] = value
         kind = f"{value} cube"
     one = node("Sequence", [node("DetectObject", **detect), node("Pick", object="{cube}"),
