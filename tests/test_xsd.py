@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 import xmlschema
-from hypothesis import HealthCheck, event, given, settings, strategies as st
+from hypothesis import HealthCheck, event, example, given, settings, strategies as st
 from lxml import etree
 
 from toolkit.builtins import BUILTINS
@@ -472,14 +472,18 @@ def node_xml(draw, depth: int = 0):
 @settings(max_examples=EXAMPLES, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(node_xml())
+@example(('<ReactiveSequence><AsyncSequence><AlwaysSuccess/></AsyncSequence>'
+          '<AsyncSequence><AlwaysSuccess/></AsyncSequence></ReactiveSequence>', False))
 def test_schema_and_validator_agree_where_xsd_can_express_the_rule(generated):
     node, output_literal = generated
     text = tree(node)
     schema_ok = small_schema().is_valid(text)
     report = validate_text(text, small_palette(), options=ValidationOptions(graph_checks=False))
-    # The schema can say "a script attribute is not empty", not "a script parses" (V121 on script syntax).
+    # The schema can say "a script attribute is not empty", not "a script parses" (V121 on script syntax),
+    # and counts a control's children, not their kinds (V105 on two AsyncSequences in a ReactiveSequence).
     codes = {d.code for d in report.errors
-             if not (d.code == "V121" and ("has an empty script" not in d.message or "." in d.message.split()[0]))}
+             if not (d.code == "V121" and ("has an empty script" not in d.message or "." in d.message.split()[0]))
+             and not (d.code == "V105" and "at most one AsyncSequence" in d.message)}
     codes |= {"V121?" for d in report.errors if d.code == "V121" and d.code not in codes}
     event(f"schema {'accepts' if schema_ok else 'rejects'}; validator: {','.join(sorted(codes)) or 'valid'}")
     if not schema_ok:

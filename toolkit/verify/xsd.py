@@ -47,6 +47,9 @@ What XSD 1.0 cannot express, so only the validator checks it:
   same holds for the port remappings of ``<SubTree>``;
 * nodes declared only in the document's own ``<TreeNodesModel>`` (the
   validator accepts them; the schema knows only the palette);
+* a ReactiveSequence with more than one AsyncSequence child (V105, a rule
+  between siblings that BT.CPP enforces when it builds the tree; the schema
+  counts a control's children, not their kinds);
 * Parallel thresholds against the number of children (V118), blackboard data
   flow and the other graph checks (G201-G207), the prompt's action list
   (V116), explicit tags that disagree with the node's kind (V117, a warning).
