@@ -259,3 +259,37 @@ def test_a_grounded_tree_uses_only_the_places_the_description_names(model_dir):
     text = result.candidates[0].text
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
     assert used_values(text, offered_values(request.actions)) <= {"dock", "shelf_a", "shelf_b"}, text
+
+
+def test_trees_name_no_node_and_repeat_no_leaf(generator):
+    """The embedded model's trees carry no ``name`` attribute (``names`` is off by default) and
+    nothing the repeat guard refuses (:func:`~toolkit.model.repeats.find_repeats`): on
+    nav-easy-05 ("west end, east end, back to the west end") the shipped adapter, unguarded, wrote
+    the east end twice."""
+    from toolkit.model.repeats import find_repeats, port_values
+
+    task = load_task("nav-easy-05")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    text = generator.generate(request).candidates[0].text
+    assert ' name="' not in text, text
+    assert find_repeats(text, port_values(request.actions)) == [], text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+
+
+def test_a_request_with_a_worked_example_goes_to_the_one_shot_adapter(model_dir):
+    from toolkit.model.load import SHIPPED_ONE_SHOT_ADAPTER
+
+    assert (SHIPPED_ONE_SHOT_ADAPTER / "adapter_config.json").is_file()
+    assert get_generator("btgenbot2").one_shot_adapter == str(SHIPPED_ONE_SHOT_ADAPTER)
+    # an adapter the user names answers every request, unless a one-shot adapter is named too
+    assert get_generator("btgenbot2", adapter="runs/x/adapter").one_shot_adapter == "runs/x/adapter"
+    assert get_generator("btgenbot2", adapter="none", one_shot_adapter="runs/y").one_shot_adapter == "runs/y"
+    assert get_generator("btgenbot2", one_shot_adapter="same").one_shot_adapter is None
+    generator = get_generator("btgenbot2", max_new_tokens="48")
+    task = load_task("nav-easy-01")
+    one_shot = request_for_task(task, shots=1, time_budget_s=BUDGET)
+    assert one_shot.examples
+    generator.generate(one_shot)
+    assert generator.model_info["adapter"] == str(SHIPPED_ONE_SHOT_ADAPTER)
+    generator.generate(request_for_task(task, time_budget_s=BUDGET))
+    assert generator.model_info["adapter"] == str(SHIPPED_ADAPTER)

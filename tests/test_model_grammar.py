@@ -236,6 +236,24 @@ def test_grammar_refuses_what_the_validator_refuses(compiler):
     assert not accepts(deep)                                        # deeper than the limit
 
 
+def test_without_names_no_node_takes_a_name_attribute(compiler):
+    actions = [ActionSpec("MoveTo", "action", [PortSpec("location", "input", "location", True, ["dock", "packing"])])]
+
+    def accepts(body: str, names: bool) -> bool:
+        matcher = xgr.GrammarMatcher(compiler.compile_grammar(compile_ebnf(actions, names=names)),
+                                     terminate_without_stop_token=True)
+        text = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree">{body}</BehaviorTree></root>'
+        return matcher.accept_string(text) and matcher.is_completed()
+
+    plain = '<Sequence><MoveTo location="dock"/><AlwaysSuccess/></Sequence>'
+    for named in ('<Sequence name="trip"><MoveTo location="dock"/></Sequence>',
+                  '<MoveTo location="dock" name="packing"/>', '<Inverter name="x"><AlwaysFailure/></Inverter>',
+                  '<Parallel success_count="1" name="both"><AlwaysSuccess/></Parallel>'):
+        assert accepts(named, names=True) and not accepts(named, names=False), named
+    assert accepts(plain, names=True) and accepts(plain, names=False)
+    assert "name_attr" not in compile_ebnf(actions, names=False)
+
+
 def test_custom_controls_follow_their_palette_child_rules(compiler):
     actions, palette = task_case("nav-hard-01")
     assert "RecoveryNode" in [a.name for a in actions]

@@ -15,6 +15,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
 ``base_model``    embedded SmolLM2-135M-Instruct by default; a checkpoint folder or a hub id
 ``adapter``       PEFT LoRA folder; default the adapter shipped with btgen when present,
                   else the base model alone (``model_info["notes"]`` says so); ``none`` turns it off
+``one_shot_adapter`` the adapter for requests that carry a worked example (``--shots 1``); by
+                  default the shipped one-shot adapter when present and ``adapter`` is not
+                  given, else ``adapter``; ``same`` uses ``adapter`` for every request
 ``constrained``   ``true`` (default) or ``false`` (free decoding, for comparison)
 ``max_new_tokens`` token budget per candidate (default 384); a constrained answer that reaches
                   it is closed to a valid document (``closed`` in ``model_info``)
@@ -26,6 +29,12 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   change, the passes get fewer; ``0`` turns it off; default 8
 ``dataflow``      ``true`` (default): an input port's ``{key}`` must be a key an earlier element's
                   output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
+``repeats``       ``true`` (default): no leaf repeats its previous sibling in a sequence and no
+                  node names one world value in two ports (``MoveTo X`` twice in a row,
+                  ``Stack object="A" on="A"``): those values are refused (:mod:`toolkit.model.repeats`)
+``names``         ``false`` (default): the grammar offers no ``name`` attribute. The embedded
+                  model, trained on trees without one, put places there
+                  (``<GoToDock name="shelf_d"/>``); ``true`` allows a name on every node
 ``sample_temperature`` temperature used when ``n > 1`` but the request asks for 0 (default 0.7),
                   since k greedy samples would be identical
 ``palette``       palette (name or file) whose child-count rules the offered custom controls
@@ -104,14 +113,25 @@ class BtgenBot2Generator(Generator):
 
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
-                 palette=None, dataflow=True, rerank=1, speculate=8, ground=True, **options):
+                 palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
+                 one_shot_adapter=None, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
         self.adapter = adapter
+        if one_shot_adapter is None:
+            from ..model.load import SHIPPED_ONE_SHOT_ADAPTER
+
+            shipped = (SHIPPED_ONE_SHOT_ADAPTER / "adapter_config.json").is_file()
+            one_shot_adapter = str(SHIPPED_ONE_SHOT_ADAPTER) if adapter is None and shipped else adapter
+        elif str(one_shot_adapter).lower() == "same":
+            one_shot_adapter = adapter
+        self.one_shot_adapter = one_shot_adapter
         self.constrained = _flag("constrained", constrained)
         self.jump_forward = _flag("jump_forward", jump_forward)
         self.dataflow = _flag("dataflow", dataflow)
+        self.repeats = _flag("repeats", repeats)
+        self.names = _flag("names", names)
         self.ground = _flag("ground", ground)
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
@@ -139,9 +159,11 @@ class BtgenBot2Generator(Generator):
         self.palette = palette
 
     # ---------------------------------------------------------------- model
-    def decoder(self):
-        """The (LoadedModel, Decoder) pair; raises :class:`BtgenError` when the model cannot be loaded."""
-        loaded, decoder = shared_decoder(self.base_model, self.adapter, self.dtype)
+    def decoder(self, one_shot: bool = False):
+        """The (LoadedModel, Decoder) pair, with :attr:`one_shot_adapter` when ``one_shot``; raises
+        :class:`BtgenError` when the model cannot be loaded."""
+        adapter = self.one_shot_adapter if one_shot else self.adapter
+        loaded, decoder = shared_decoder(self.base_model, adapter, self.dtype)
         self.model_info = {"model": loaded.describe(), "base": loaded.base, "adapter": loaded.adapter,
                            "dtype": loaded.dtype, "constrained": self.constrained, "notes": list(loaded.notes),
                            "load_seconds": round(loaded.seconds, 3)}
@@ -151,7 +173,8 @@ class BtgenBot2Generator(Generator):
     def _answer(self, request: GenerationRequest, repair: bool) -> GenerationResult:
         started = time.perf_counter()
         try:
-            loaded, decoder = self.decoder()
+            # a request with a worked example goes to the adapter trained on such prompts
+            loaded, decoder = self.decoder(one_shot=bool(request.examples) and not repair)
         except BtgenError as exc:
             first = exc.diagnostics[0]
             return GenerationResult([], time.perf_counter() - started, failure(first.code, first.message))
@@ -171,7 +194,8 @@ class BtgenBot2Generator(Generator):
                 from .coverage import grounded_actions
 
                 actions = grounded_actions(request.description, request.actions)
-            grammar = decoder.compiled(actions, repair=repair, child_rules=rules) if self.constrained else None
+            grammar = decoder.compiled(actions, repair=repair, child_rules=rules, names=self.names) \
+                if self.constrained else None
             k = max(1, int(request.n))
             # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
             budget = self.max_new_tokens if request.max_tokens is None else \
@@ -183,7 +207,7 @@ class BtgenBot2Generator(Generator):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
-                                      dataflow=self.dataflow, speculate=self.speculate,
+                                      dataflow=self.dataflow, speculate=self.speculate, repeats=self.repeats,
                                       tree_id="Repair" if repair else "MainTree", child_rules=rules)
 
             stats = decode(k, temperature)

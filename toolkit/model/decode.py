@@ -21,7 +21,9 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   the KV cache are rolled back over the rest, so the answer is the one decoding without a draft
   writes, in fewer sequential passes.
   With ``dataflow`` (the default for main trees) :class:`~toolkit.model.dataflow.PointerGuard`
-  then narrows the mask inside an input port's value to pointers to keys written earlier;
+  then narrows the mask inside an input port's value to pointers to keys written earlier, and
+  with ``repeats`` :class:`~toolkit.model.repeats.RepeatGuard` refuses a world value that would
+  make a leaf repeat its previous sibling in a sequence or name one value in two ports;
 * unconstrained: plain sampling, stopping at the end-of-sequence token or after ``</root>``.
 
 Closing guarantee: when a sample reaches ``max_new_tokens - reserve`` tokens, tokens that open a
@@ -39,6 +41,7 @@ from dataclasses import dataclass, field
 from .dataflow import PointerGuard, port_signatures
 from .drafts import lookup_draft
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
+from .repeats import RepeatGuard, port_values
 
 
 @dataclass
@@ -93,19 +96,21 @@ class Decoder:
         self._opens = opens
         self._has_gt = gt.tolist()
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
+        self.repeat_guard = RepeatGuard(texts[: self.vocab_size])
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
 
     # ------------------------------------------------------------------ grammar
-    def compiled(self, actions, repair: bool = False, child_rules: dict | None = None):
+    def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True):
         """The compiled grammar for ``actions`` (cached by its EBNF text); ``child_rules`` as in
-        :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None)."""
+        :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None);
+        ``names``: nodes may carry a ``name`` attribute."""
         import xgrammar as xgr
 
         if child_rules is None:
             child_rules = child_rules_for(actions)
-        ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules)
+        ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules, names=names)
         found = self._grammars.get(ebnf)
         if found is None:
             if self._compiler is None:
@@ -131,9 +136,12 @@ class Decoder:
     def sample(self, prompt_ids: list[int], k: int = 1, grammar=None, actions=(), max_new_tokens: int = 512,
                temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
                deadline: float | None = None, tree_id: str = "MainTree",
-               child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0) -> DecodeStats:
+               child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0,
+               repeats: bool = True) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
+        ``repeats``: no leaf repeats its previous sibling in a sequence, no node names one world
+        value in two ports (:mod:`toolkit.model.repeats`; constrained decoding only).
         ``speculate``: up to this many draft tokens per forward pass (from :attr:`drafts`, else
         prompt lookup; used for one constrained greedy sample with jump-forward, ignored otherwise).
 
@@ -164,6 +172,7 @@ class Decoder:
         row_seconds = [0.0] * k
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
+        guards = (ports, port_values(actions) if grammar is not None and repeats else None)
 
         first = list(prompt_ids)
         if jump:  # the document frame is forced (the same for every row): prefill it with the prompt
@@ -195,10 +204,10 @@ class Decoder:
                         if not done[i]:
                             matchers[i].fill_next_token_bitmask(bitmask, i)
                     xgr.apply_token_bitmask_inplace(logits, bitmask)
-                    if ports:
+                    if any(guards):
                         for i in range(k):
                             if not done[i]:
-                                self._apply_pointer_rule(logits, i, self._pointer_rule(rows[i], ports))
+                                self._apply_pointer_rule(logits, i, self._value_rule(rows[i], guards))
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
                     if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
@@ -254,7 +263,7 @@ class Decoder:
                 draft = None
                 limit = max_new_tokens - self.reserve
                 if draft_size and len(rows[0]) + draft_size < limit:
-                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), ports, draft_size, limit)
+                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit)
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
                 # every row feeds its token and the tokens it forces (k == 1: and a draft)
@@ -338,12 +347,12 @@ class Decoder:
         return out, attention
 
     # ------------------------------------------------------------------ speculation
-    def _draft(self, matcher, row: list[int], prompt_ids: list[int], ports, size: int, limit: int) -> "_Draft":
+    def _draft(self, matcher, row: list[int], prompt_ids: list[int], guards, size: int, limit: int) -> "_Draft":
         """Walk ``matcher`` (and ``row``) through a draft of ``size`` tokens as far as the grammar allows.
 
         Each draft token is followed by the tokens the grammar then forces; the walk stops there,
         at the closing reserve (``limit`` tokens) and at the end of the document. For each draft
-        token the mask and pointer rule in force before it are kept, for :meth:`_verify`."""
+        token the mask and value rule in force before it are kept, for :meth:`_verify`."""
         draft = _Draft()
         propose = self.drafts.propose if self.drafts is not None else lookup_draft
         for token in propose(prompt_ids + row, size):
@@ -354,9 +363,9 @@ class Decoder:
             word, bit = divmod(token, 32)
             if not (int(mask[0, word]) >> bit) & 1:
                 break
-            rule = self._pointer_rule(row, ports) if ports else None
+            rule = self._value_rule(row, guards) if any(guards) else None
             if rule is not None and rule[1] and (token in rule[1]) != (rule[0] == "only"):
-                break  # the pointer guard would refuse it
+                break  # a guard would refuse it
             matcher.accept_token(token)
             draft.checks.append((len(draft.tokens), mask, rule))
             draft.tokens.append(token)
@@ -395,10 +404,19 @@ class Decoder:
                 return at
         return len(draft.tokens)
 
-    # ------------------------------------------------------------------ pointer guard
-    def _pointer_rule(self, row: list[int], ports: dict):
-        """:meth:`PointerGuard.rule` for the text of ``row``."""
-        return self.pointer_guard.rule(self.tokenizer.decode(row, skip_special_tokens=True), ports)
+    # ------------------------------------------------------------------ value guards
+    def _value_rule(self, row: list[int], guards):
+        """The rule for the token after ``row``: :meth:`PointerGuard.rule` (``guards[0]``, the port
+        signatures, or None) and :meth:`RepeatGuard.rule` (``guards[1]``, the world values, or None)
+        together. Inside a pointer only the pointer guard has a say; elsewhere their refusals add up."""
+        ports, values = guards
+        text = self.tokenizer.decode(row, skip_special_tokens=True)
+        rule = self.pointer_guard.rule(text, ports) if ports else None
+        if values and (rule is None or rule[0] == "refuse"):
+            more = self.repeat_guard.rule(text, values)
+            if more is not None:
+                rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
+        return rule
 
     def _apply_pointer_rule(self, logits, i: int, rule) -> None:
         """Narrow row ``i``'s logits as ``rule`` says, unless that leaves no token."""

@@ -16,8 +16,9 @@ action coherency 100% by construction. The grammar allows
 * port values by type: the port's ``values`` (known locations, objects, enum members) or a
   ``{key}`` pointer; integers, numbers and booleans as literals BT.CPP converts; other strings
   as short text without ``" < > & { }``;
-* an optional ``name="..."`` on every node, and optional line breaks and indentation between
-  elements.
+* an optional ``name="..."`` on every node (unless ``names=False``: a small model puts a place
+  there, ``<GoToDock name="shelf_d"/>``, as if it said where to go), and optional line breaks and
+  indentation between elements.
 
 Depth (nodes below ``<BehaviorTree>``), children per node and the length of free text are
 bounded (:class:`GrammarLimits`), so the language is finite. The decoder guarantees a closed
@@ -62,9 +63,11 @@ def _lit(text: str) -> str:
 
 
 class _Builder:
-    def __init__(self, limits: GrammarLimits):
+    def __init__(self, limits: GrammarLimits, names: bool = True):
         self.limits = limits
         self.rules: dict[str, str] = {}
+        #: what an element's optional name attribute adds to its attributes' rule
+        self.name = "name_attr?" if names else ""
 
     def add(self, name: str, body: str) -> str:
         self.rules.setdefault(name, body)
@@ -105,8 +108,8 @@ class _Builder:
             attr = f"{_lit(' ' + port.name + '=' + chr(34))} {value} {_lit(chr(34))}"
             required = port.required and port.default is None and getattr(port, "direction", "input") != "output"
             parts.append(attr if required else f"({attr})?")
-        if "name" not in names:  # a port called name would clash with the node's name attribute
-            parts.append("name_attr?")
+        if "name" not in names and self.name:  # a port called name would clash with the node's name attribute
+            parts.append(self.name)
         return " ".join(parts)
 
 
@@ -142,11 +145,12 @@ def _default_rule(kind: str, limits: GrammarLimits) -> tuple[int, int]:
 
 
 def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = None,
-                 child_rules: dict | None = None) -> str:
-    """The EBNF text (xgrammar's dialect) for a request's ``actions`` (:class:`ActionSpec` list)."""
+                 child_rules: dict | None = None, names: bool = True) -> str:
+    """The EBNF text (xgrammar's dialect) for a request's ``actions`` (:class:`ActionSpec` list);
+    ``names``: nodes may carry a ``name`` attribute."""
     limits = limits or GrammarLimits()
     child_rules = child_rules or {}
-    b = _Builder(limits)
+    b = _Builder(limits, names)
     tree_id = "Repair" if repair else "MainTree"
     b.add("root", f'{_lit(chr(60) + "root BTCPP_format=" + chr(34) + "4" + chr(34) + ">")} ws '
                   f'{_lit("<BehaviorTree ID=" + chr(34) + tree_id + chr(34) + ">")} ws node1 ws '
@@ -159,11 +163,12 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
     b.add("bool_value", '"true" | "false"')
     b.add("status_value", " | ".join(_lit(v) for v in NODE_STATUS_VALUES if v != "IDLE"))
     b.add("text_value", f'[^"<>&{{}}\\n]{{1,{limits.max_text}}} | pointer')
-    b.add("name_attr", f'" name=\\"" [A-Za-z0-9_] [A-Za-z0-9_ -]{{0,{limits.max_text - 1}}} "\\""')
+    if names:
+        b.add("name_attr", f'" name=\\"" [A-Za-z0-9_] [A-Za-z0-9_ -]{{0,{limits.max_text - 1}}} "\\""')
 
     leaves, parents = [], []  # parents: (name, attrs rule text, min, max)
     for name in LEAVES:
-        leaves.append(b.add(f"leaf_{len(leaves)}", f'{_lit("<" + name)} name_attr? "/>"'))
+        leaves.append(b.add(f"leaf_{len(leaves)}", f'{_lit("<" + name)} {b.name} "/>"'))
     seen = set(LEAVES)
     for action in actions:
         if action.name in seen:
@@ -179,17 +184,17 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
     for name, low, high in CONTROLS:
         if name in seen:
             continue
-        attrs = "name_attr?"
+        attrs = b.name
         if name == "Parallel":
             threshold = " | ".join(_lit(v) for v in PARALLEL_VALUES)
             attrs = (f'(" success_count=\\"" ({threshold}) "\\"")? (" failure_count=\\"" ({threshold}) "\\"")? '
-                     "name_attr?")
+                     + b.name)
         parents.append((name, attrs, low, high or limits.max_children))
     for name, ports in DECORATORS.items():
         if name in seen:
             continue
         attrs = " ".join(f'" {p}=\\"" {t}_value "\\""' for p, t in ports)
-        parents.append((name, (attrs + " name_attr?").strip(), 1, 1))
+        parents.append((name, (attrs + " " + b.name).strip(), 1, 1))
 
     depth = limits.max_depth
     b.add("leaf", " | ".join(leaves))

@@ -1,0 +1,149 @@
+"""The repeat guard: world values that would make a leaf repeat itself are refused, nothing else."""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from toolkit.generators.base import ActionSpec, PortSpec
+from toolkit.model.repeats import RepeatGuard, find_repeats, port_values, previous_sibling
+
+HEAD = '<root BTCPP_format="4"><BehaviorTree ID="MainTree">'
+PLACES = ("hall_west", "hall_east", "hall_east_end", "dock")
+CUBES = ("red_large", "red_small", "green_medium")
+ACTIONS = [ActionSpec("MoveTo", ports=[PortSpec("location", type="location", required=True, values=list(PLACES))]),
+           ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=list(CUBES)),
+                                      PortSpec("on", type="object", required=True, values=list(CUBES))]),
+           ActionSpec("Wait", ports=[PortSpec("wait_duration", type="double", required=True)])]
+VALUES = port_values(ACTIONS)
+#: a vocabulary with whole values, pieces of them, characters and tokens that run past the quote
+TEXTS = sorted({*PLACES, *CUBES, "hall", "_east", "_end", "_west", "red", "_large", "_small", "h", "e", "_",
+                '"', '"/>', 'end"', 'end"/>', '_large"', "{", "{cube}", "1", ".0"})
+
+
+def refused(text: str, values=VALUES) -> set[str]:
+    rule = RepeatGuard(TEXTS).rule(text, values)
+    assert rule is None or rule[0] == "refuse"
+    return set() if rule is None else {TEXTS[i] for i in rule[1]}
+
+
+def test_a_sequence_refuses_the_value_that_repeats_the_previous_leaf():
+    text = HEAD + '<Sequence><MoveTo location="hall_west"/><MoveTo location="hall_east_end"/><MoveTo location="'
+    assert refused(text) == {"hall_east_end"}
+    # a piece shared with an allowed value stays; the one that only leads to the repeat goes
+    assert refused(text + "hall_east") == {"_", "_end"}
+    assert '"' not in refused(text + "hall_east")  # hall_east itself is still a place to go
+
+
+def test_only_the_previous_sibling_counts_and_only_in_sequences():
+    back = HEAD + '<Sequence><MoveTo location="dock"/><MoveTo location="hall_west"/><MoveTo location="'
+    assert refused(back) == {"hall_west"}  # going back to the dock is a trip, not a repeat
+    for parent in ("Fallback", "ReactiveFallback", "Parallel"):  # under a fallback a repeat is a retry
+        assert refused(HEAD + f'<{parent}><MoveTo location="dock"/><MoveTo location="') == set()
+    nested = HEAD + '<Sequence><MoveTo location="dock"/><Sequence><MoveTo location="'
+    assert refused(nested) == set()  # the first child of a new sequence has no previous sibling
+    after_control = HEAD + '<Sequence><Fallback><MoveTo location="dock"/><Wait wait_duration="1"/></Fallback>' \
+                           '<MoveTo location="'
+    assert refused(after_control) == set()
+
+
+def test_a_node_does_not_name_one_value_twice():
+    text = HEAD + '<Sequence><Stack object="red_large" on="'
+    assert refused(text) == {"red_large"}
+    assert refused(text + "red") == {"_large", '_large"'}
+
+
+def test_numbers_pointers_and_lone_values_are_left_alone():
+    assert refused(HEAD + '<Sequence><Wait wait_duration="1.0"/><Wait wait_duration="') == set()
+    assert refused(HEAD + '<Sequence><Stack object="red_large" on="{') == set()
+    lone = {"MoveTo": {"location": frozenset({"dock"})}}
+    assert refused(HEAD + '<Sequence><MoveTo location="dock"/><MoveTo location="', lone) == set()
+    assert refused(HEAD + '<Sequence><MoveTo location="dock"/>') == set()  # between elements
+
+
+def test_previous_sibling_is_the_last_leaf_closed_in_the_open_element():
+    assert previous_sibling(HEAD + '<Sequence><A x="1"/><B y="2"/>') == ("Sequence", "B", [("y", "2")])
+    assert previous_sibling(HEAD + '<Sequence><A x="1"/><Fallback><C/></Fallback>') is None
+    assert previous_sibling(HEAD + '<Sequence><Fallback><C/></Fallback><D/>') == ("Sequence", "D", [])
+    assert previous_sibling(HEAD + "<Sequence>") is None
+
+
+def test_find_repeats_names_what_the_guard_refuses():
+    tree = HEAD + ('<Sequence><MoveTo location="dock"/><MoveTo location="dock"/><Stack object="red_small" '
+                   'on="red_small"/><Wait wait_duration="1"/><Wait wait_duration="1"/></Sequence>'
+                   '</BehaviorTree></root>')
+    assert find_repeats(tree, VALUES) == ["MoveTo {'location': 'dock'} repeats its previous sibling",
+                                          "Stack names red_small twice (on)"]
+    retry = HEAD + '<Fallback><MoveTo location="dock"/><MoveTo location="dock"/></Fallback></BehaviorTree></root>'
+    assert find_repeats(retry, VALUES) == []
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.sets(st.text("abc_", min_size=1, max_size=5), min_size=2, max_size=6),
+       data=st.data())
+def test_typing_through_the_guard_never_ends_on_a_refused_value_nor_gets_stuck(values, data):
+    """Walk a value token by token, each time among the tokens the grammar allows (the text so far
+    leads to a value, or runs past its closing quote) less the ones the guard refuses: the walk
+    never gets stuck and never ends on the previous sibling's value."""
+    values = sorted(values)
+    previous = data.draw(st.sampled_from(values))
+    pieces = {v[i:j] for v in values for i in range(len(v)) for j in range(i + 1, len(v) + 1)}
+    texts = sorted(pieces | {p + '"' for p in pieces} | {'"', '"/>'})
+    guard = RepeatGuard(texts)
+    ports = {"Go": {"to": frozenset(values)}}
+    text = HEAD + f'<Sequence><Go to="{previous}"/><Go to="'
+    typed = ""
+    while '"' not in typed:
+        rule = guard.rule(text + typed, ports)
+        no = set() if rule is None else {texts[i] for i in rule[1]}
+        allowed = [t for t in texts if t not in no and any(
+            v.startswith(typed + t) or (typed + t).startswith(v + '"') for v in values)]
+        assert allowed, (typed, previous)
+        typed += data.draw(st.sampled_from(allowed))
+    assert typed[:typed.index('"')] != previous
+
+
+def test_an_adversarial_walk_with_the_real_tokenizer_cannot_repeat():
+    """With the embedded model's tokenizer and the benchmark grammar: after ``MoveTo hall_east_end``
+    and ``Pick red_large`` / ``Stack red_large on=``, a walk that always takes the token reaching
+    furthest into the refused value (among those the grammar and the guard allow) still writes
+    another value, and the document it closes validates."""
+    import torch
+    import xgrammar as xgr
+
+    from toolkit.generators import request_for_task
+    from toolkit.model.cache import ensure_embedded
+    from toolkit.model.grammar import compile_ebnf
+    from toolkit.model.load import load_tokenizer
+    from toolkit.sim.task import load_task
+
+    tokenizer = load_tokenizer(str(ensure_embedded()), True)
+    texts = [tokenizer.decode([i]) for i in range(49152)]
+    guard = RepeatGuard(texts)
+    info = xgr.TokenizerInfo.from_huggingface(tokenizer, vocab_size=49152, stop_token_ids=[tokenizer.eos_token_id])
+    compiler = xgr.GrammarCompiler(info)
+    cases = (("nav-easy-05", '<Sequence><MoveTo location="hall_west"/><MoveTo location="hall_east_end"/>'
+                             '<MoveTo location="', "hall_east_end"),
+             ("manip-medium-01", '<Sequence><Pick object="red_large"/><Stack object="red_large" on="', "red_large"))
+    for task_id, body, repeat in cases:
+        actions = request_for_task(load_task(task_id)).actions
+        values = port_values(actions)
+        matcher = xgr.GrammarMatcher(compiler.compile_grammar(compile_ebnf(actions)), terminate_without_stop_token=True)
+        text = HEAD + body
+        assert matcher.accept_string(text)
+        bitmask = xgr.allocate_token_bitmask(1, 49152)
+        typed = ""
+        while '"' not in typed:
+            matcher.fill_next_token_bitmask(bitmask)
+            bits = (bitmask[0].unsqueeze(1) >> torch.arange(32, dtype=torch.int32)) & 1
+            choices = torch.nonzero(bits.flatten()[:49152]).flatten().tolist()
+            rule = guard.rule(text + typed, values)
+            no = set(rule[1]) if rule else set()
+            choices = [t for t in choices if t not in no]
+            assert choices, (task_id, typed)
+            token = max(choices, key=lambda t: (len(os.path.commonprefix([typed + texts[t], repeat + '"'])), -t))
+            assert matcher.accept_token(token)
+            typed += texts[token]
+        assert typed[:typed.index('"')] != repeat, (task_id, typed)
