@@ -35,3 +35,20 @@ def test_a_read_nothing_provides_is_invalid_and_error_recovery_regenerates():
     recovered = run_attempt(generator, task, error_recovery=True)
     assert recovered.success and recovered.recovery_attempts == 1
     assert generator.feedback[0] is None and "{cube}" in generator.feedback[1]["errors"][0]
+
+
+class Named(Generator):
+    """Answers GOOD and says which model wrote it (as btgenbot2 does)."""
+
+    name = "named"
+
+    def generate(self, request):
+        return GenerationResult([Candidate.from_text(GOOD, 0.0)], 0.0, model={"adapter": "adapters/one-shot"})
+
+
+def test_the_attempt_keeps_what_the_generator_says_answered():
+    task = load_task(tasks_dir() / "manip-easy-01.yaml")
+    record = run_attempt(Named(), task, error_recovery=False)
+    assert record.success and record.model == {"adapter": "adapters/one-shot"}
+    assert record.to_json()["model"] == {"adapter": "adapters/one-shot"}
+    assert run_attempt(Scripted(), task, error_recovery=False).model is None

@@ -56,6 +56,8 @@ class AttemptRecord:
     tree: str | None = None
     diagnostics: list[dict] = field(default_factory=list)
     error: str | None = None
+    #: what wrote the tree, when the generator says (``btgenbot2``: base model, adapter, dtype)
+    model: dict | None = None
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -181,6 +183,8 @@ def _generate(generator, request, record: AttemptRecord, budget_s: float, fallba
         if value is not None:
             setattr(record, attribute, (getattr(record, attribute) or 0) + value)
     record.tree = candidate.xml or candidate.text
+    if getattr(result, "model", None) and record.model is None:
+        record.model = dict(result.model)
     if not candidate.xml:
         record.outcome, record.error = "no_xml", candidate.error or "no XML in the answer"
         record.xml_valid = False

@@ -209,13 +209,18 @@ class GenerationResult:
     candidates: list[Candidate] = field(default_factory=list)
     seconds: float = 0.0
     error: str | None = None
+    #: what answered, when the generator says (``btgenbot2``: base model, adapter, dtype)
+    model: dict | None = None
 
     @property
     def ok(self) -> bool:
         return self.error is None and any(c.xml is not None for c in self.candidates)
 
     def to_json(self) -> dict:
-        return {"candidates": [c.to_json() for c in self.candidates], "seconds": self.seconds, "error": self.error}
+        data = {"candidates": [c.to_json() for c in self.candidates], "seconds": self.seconds, "error": self.error}
+        if self.model is not None:
+            data["model"] = dict(self.model)
+        return data
 
 
 def failure(code: str, message: str) -> str:

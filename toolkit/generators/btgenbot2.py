@@ -235,7 +235,8 @@ class BtgenBot2Generator(Generator):
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
-        return GenerationResult(candidates, time.perf_counter() - started, error)
+        answered = {key: self.model_info.get(key) for key in ("base", "adapter", "dtype")}
+        return GenerationResult(candidates, time.perf_counter() - started, error, model=answered)
 
     def _rerank(self, first, decode, request: GenerationRequest, decoder, prompt_ids):
         """``first`` (the request's own, greedy candidate) against ``rerank - 1`` samples, ranked by
