@@ -20,17 +20,12 @@ holds keys the repair may read.
 
 from __future__ import annotations
 
-import bisect
 import re
 
 from ..verify import flow
+from .textscan import ANY_TAG, ATTRIBUTE, OPEN_VALUE, TAIL, TokenIndex
 
-# an element being written, inside the quotes of one of its attributes: (name, attribute, value so far)
-_OPEN_VALUE = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s+([^\s=<>/"]+)="([^"]*)$')
-_ATTRIBUTE = re.compile(r'([^\s=<>/"]+)="([^"]*)"')
 _POINTER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
-#: how far back an open element can start (attributes are short: see GrammarLimits.max_text)
-_TAIL = 600
 #: port types that hold any value (BT.CPP converts strings on read)
 _ANY_TYPES = {"", "string", "any", "AnyTypeAllowed"}
 
@@ -41,14 +36,11 @@ def port_signatures(actions) -> dict[str, dict[str, tuple[str, str]]]:
                      for p in a.ports} for a in actions}
 
 
-_ANY_TAG = re.compile(r'<(/?)([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s*(/?)>')
-
-
 def _writes(name: str, attributes: str, ports: dict) -> frozenset:
     """(key, type) pairs an element's output (or inout) ports bind."""
     element = ports.get(name, {})
     found = set()
-    for attribute, value in _ATTRIBUTE.findall(attributes):
+    for attribute, value in ATTRIBUTE.findall(attributes):
         pointer = _POINTER.fullmatch(value)
         direction, type_name = element.get(attribute, ("", ""))
         if pointer and direction in ("output", "inout"):
@@ -62,7 +54,7 @@ def written_keys(text: str, ports: dict, wanted_type: str = "") -> set[str]:
     of ``wanted_type`` can read."""
     # a frame per open element: [kind, what it started with (plus its own writes), its children's success sets]
     frames: list[list] = [[flow.SEQUENCE, frozenset(), frozenset(), []]]
-    for tag in _ANY_TAG.finditer(text):
+    for tag in ANY_TAG.finditer(text):
         closing, name, attributes, empty = tag.groups()
         if closing:
             if len(frames) == 1:
@@ -93,11 +85,8 @@ class PointerGuard:
 
     def __init__(self, token_texts: list[str]):
         self.token_texts = token_texts
-        self._ids_by_text: dict[str, list[int]] = {}
-        for token_id, text in enumerate(token_texts):
-            if text:
-                self._ids_by_text.setdefault(text, []).append(token_id)
-        self._sorted = sorted(self._ids_by_text)
+        #: token ids by text, shared with the decoder's other guard (:class:`~toolkit.model.repeats.RepeatGuard`)
+        self.index = TokenIndex(token_texts)
         # tokens that may open a pointer: the text before their first "{" could end a value's opening
         # (nothing, '"', '="', ' port="'); grouped by that text, which decides where the "{" lands
         self._openers: dict[str, list[tuple[int, str]]] = {}
@@ -114,8 +103,8 @@ class PointerGuard:
         """None (no say), ``("refuse", ids)`` or ``("only", ids)`` for the token after ``text``."""
         if text.rfind("<") <= text.rfind(">"):
             return None  # between elements: a pointer starts only inside a tag
-        tail = text[max(0, len(text) - _TAIL):]
-        opened = _OPEN_VALUE.search(tail)
+        tail = text[max(0, len(text) - TAIL):]
+        opened = OPEN_VALUE.search(tail)
         written = None
         if opened is not None and opened.group(4):
             value = opened.group(4)
@@ -126,7 +115,7 @@ class PointerGuard:
             return "only", self._continuations(value[1:], written)
         refused: list[int] = []
         for before, openers in self._openers.items():
-            at_value = _OPEN_VALUE.search(tail + before)
+            at_value = OPEN_VALUE.search(tail + before)
             wanted = None if at_value is None or at_value.group(4) else \
                 _input_type(ports, at_value.group(1), at_value.group(3))
             if wanted is None:
@@ -142,13 +131,8 @@ class PointerGuard:
         for key in written:
             if not key.startswith(typed):
                 continue
-            rest = key[len(typed):] + "}"
-            for end in range(1, len(rest) + 1):
-                allowed.update(self._ids_by_text.get(rest[:end], ()))
-            at = bisect.bisect_left(self._sorted, rest)
-            while at < len(self._sorted) and self._sorted[at].startswith(rest):
-                allowed.update(self._ids_by_text[self._sorted[at]])
-                at += 1
+            for piece in self.index.texts_toward(key[len(typed):] + "}"):
+                allowed.update(self.index.ids(piece))
         return sorted(allowed)
 
 

@@ -96,7 +96,7 @@ class Decoder:
         self._opens = opens
         self._has_gt = gt.tolist()
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
-        self.repeat_guard = RepeatGuard(texts[: self.vocab_size])
+        self.repeat_guard = RepeatGuard(self.pointer_guard.index)
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
@@ -207,7 +207,7 @@ class Decoder:
                     if any(guards):
                         for i in range(k):
                             if not done[i]:
-                                self._apply_pointer_rule(logits, i, self._value_rule(rows[i], guards))
+                                self._apply_value_rule(logits, i, self._value_rule(rows[i], guards))
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
                     if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
@@ -399,7 +399,7 @@ class Decoder:
             scores = logits[at].unsqueeze(0).float().clone()
             xgr.apply_token_bitmask_inplace(scores, mask)
             if rule is not None:
-                self._apply_pointer_rule(scores, 0, rule)
+                self._apply_value_rule(scores, 0, rule)
             if int(torch.argmax(scores[0])) != draft.tokens[at]:
                 return at
         return len(draft.tokens)
@@ -418,7 +418,7 @@ class Decoder:
                 rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
         return rule
 
-    def _apply_pointer_rule(self, logits, i: int, rule) -> None:
+    def _apply_value_rule(self, logits, i: int, rule) -> None:
         """Narrow row ``i``'s logits as ``rule`` says, unless that leaves no token."""
         if rule is None:
             return

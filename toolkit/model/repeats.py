@@ -25,13 +25,8 @@ closing quote), so jump-forward, which follows the grammar alone, cannot complet
 
 from __future__ import annotations
 
-import bisect
-import re
+from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
-# an element being written, inside the quotes of one of its attributes: (name, attributes, attribute, value so far)
-_OPEN_VALUE = re.compile(r'<([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s+([^\s=<>/"]+)="([^"]*)$')
-_ATTRIBUTE = re.compile(r'([^\s=<>/"]+)="([^"]*)"')
-_ANY_TAG = re.compile(r'<(/?)([A-Za-z_][A-Za-z0-9_]*)((?:\s+[^\s=<>/"]+="[^"]*")*)\s*(/?)>')
 #: controls whose children run one after the other, each once: a repeat there re-does the same thing
 SEQUENCES = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory", "AsyncSequence"})
 
@@ -52,7 +47,7 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
     at the end of ``text`` (an unfinished document ending between elements), when that is a leaf."""
     # a frame per open element: [name, the last child closed in it: (name, attributes, leaf?) or None]
     frames: list[list] = [["", None]]
-    for tag in _ANY_TAG.finditer(text):
+    for tag in ANY_TAG.finditer(text):
         closing, name, attributes, empty = tag.groups()
         if closing:
             if len(frames) > 1:
@@ -66,33 +61,31 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
     parent, last = frames[-1]
     if last is None or not last[2]:
         return None
-    return parent, last[0], _ATTRIBUTE.findall(last[1])
+    return parent, last[0], ATTRIBUTE.findall(last[1])
 
 
 class RepeatGuard:
     """Which tokens may not come next inside a world value, given the text so far."""
 
-    def __init__(self, token_texts: list[str]):
-        self._ids_by_text: dict[str, list[int]] = {}
-        for token_id, text in enumerate(token_texts):
-            if text:
-                self._ids_by_text.setdefault(text, []).append(token_id)
-        self._sorted = sorted(self._ids_by_text)
+    def __init__(self, tokens: TokenIndex | list[str]):
+        """``tokens``: the tokenizer's texts by id, or a :class:`TokenIndex` of them already built
+        (the decoder shares its pointer guard's)."""
+        self.index = tokens if isinstance(tokens, TokenIndex) else TokenIndex(tokens)
 
     def refused_values(self, text: str, values: dict) -> tuple[str, frozenset, frozenset] | None:
         """``(value so far, the port's values, the refused ones)`` when ``text`` ends inside a world
         value that may not take some of its values; else None."""
         if text.rfind("<") <= text.rfind(">"):
             return None
-        offset = max(0, len(text) - 600)
-        opened = _OPEN_VALUE.search(text[offset:])
-        if opened is None:
+        found = open_value(text)
+        if found is None:
             return None
+        opened, offset = found
         name, attributes, port, typed = opened.groups()
         allowed = values.get(name, {}).get(port)
         if not allowed or typed.startswith("{"):
             return None
-        written = _ATTRIBUTE.findall(attributes)
+        written = ATTRIBUTE.findall(attributes)
         refused = {value for attribute, value in written if attribute != "name" and value in allowed}
         sibling = previous_sibling(text[:offset + opened.start()])
         if sibling is not None:
@@ -117,15 +110,9 @@ class RepeatGuard:
         for value in refused:
             if not value.startswith(typed):
                 continue
-            rest = value[len(typed):]
-            candidates = [rest[:end] for end in range(1, len(rest) + 1)]
-            at = bisect.bisect_left(self._sorted, rest + '"')
-            while at < len(self._sorted) and self._sorted[at].startswith(rest + '"'):
-                candidates.append(self._sorted[at])
-                at += 1
-            for piece in candidates:
-                if piece in self._ids_by_text and not any(_leads_to(typed + piece, v) for v in kept):
-                    ids.update(self._ids_by_text[piece])
+            for piece in self.index.texts_toward(value[len(typed):] + '"'):
+                if not any(_leads_to(typed + piece, v) for v in kept):
+                    ids.update(self.index.ids(piece))
         return ("refuse", sorted(ids)) if ids else None
 
 
@@ -141,11 +128,11 @@ def find_repeats(text: str, values: dict) -> list[str]:
     """What the guard refuses, found in a finished document ``text``: one line per leaf that repeats
     its previous sibling in a sequence, its last attribute a world value, and per node naming one
     world value in two ports (``values`` as from :func:`port_values`). Empty for the decoder's trees."""
-    import xml.etree.ElementTree as ET
+    from ..tree.xmlsafe import parse_xml
 
     found = []
-    for parent in ET.fromstring(text).iter():
-        children = list(parent)
+    for parent in parse_xml(text).iter():
+        children = [child for child in parent if isinstance(child.tag, str)]
         for before, element in zip([None] + children, children):
             ports = values.get(element.tag, {})
             named = [(k, v) for k, v in element.attrib.items() if k != "name" and v in ports.get(k, ())]
