@@ -294,3 +294,23 @@ def test_a_request_with_a_worked_example_goes_to_the_one_shot_adapter(model_dir)
     assert result.to_json()["model"]["adapter"] == str(SHIPPED_ONE_SHOT_ADAPTER)
     result = generator.generate(request_for_task(task, time_budget_s=BUDGET))
     assert generator.model_info["adapter"] == result.model["adapter"] == str(SHIPPED_ADAPTER)
+
+
+def test_a_tree_that_goes_on_after_the_description_is_trimmed(model_dir):
+    """manip-medium-06 ("if it is already there, don't touch anything; otherwise ... put it there"):
+    the shipped adapter writes the guarded stack and then picks the red cube up again. With ``trim``
+    (the default) the answer is the untrimmed one less that step, and says so in ``model_info``."""
+    from toolkit.generators.trim import trim_after_coverage
+
+    task = load_task("manip-medium-06")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    whole = get_generator("btgenbot2", trim="false", max_new_tokens="160")
+    untrimmed = whole.generate(request).candidates[0].text
+    assert "trimmed" not in whole.model_info
+    trimming = get_generator("btgenbot2", max_new_tokens="160")
+    text = trimming.generate(request).candidates[0].text
+    expected = trim_after_coverage(untrimmed, task.description, request.actions)
+    assert text == expected.text
+    assert trimming.model_info.get("trimmed", [[]]) == [expected.dropped]
+    assert expected.dropped, untrimmed          # what the shipped adapter does on this task
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid

@@ -44,6 +44,10 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   at least one (:func:`~toolkit.generators.coverage.grounded_actions`), so the
                   model cannot wander to a place nobody mentioned; repairs keep every value;
                   ``false`` offers every value of the world
+``trim``          ``true`` (default): once the top sequence of a new tree has used every place and
+                  object the description names (as often as it names them), later children that
+                  go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
+                  description asks for repetition); ``model_info["trimmed"]`` lists them
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
                   candidate, decode the greedy one and ``N - 1`` samples (one batch, at
                   ``sample_temperature``), and answer with the one that best agrees with the
@@ -114,7 +118,7 @@ class BtgenBot2Generator(Generator):
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
-                 one_shot_adapter=None, **options):
+                 one_shot_adapter=None, trim=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -133,6 +137,7 @@ class BtgenBot2Generator(Generator):
         self.repeats = _flag("repeats", repeats)
         self.names = _flag("names", names)
         self.ground = _flag("ground", ground)
+        self.trim = _flag("trim", trim)
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
             raise ValueError("max_new_tokens must be at least 32")
@@ -215,8 +220,16 @@ class BtgenBot2Generator(Generator):
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
         candidates = []
+        trimmed = []
         for sample in stats.samples:
-            candidate = Candidate.from_text(sample.text, sample.seconds, prompt_tokens=stats.prompt_tokens,
+            text = sample.text
+            if self.trim and not repair:
+                from .trim import trim_after_coverage
+
+                cut = trim_after_coverage(text, request.description, request.actions)
+                text = cut.text
+                trimmed.append(cut.dropped)
+            candidate = Candidate.from_text(text, sample.seconds, prompt_tokens=stats.prompt_tokens,
                                             completion_tokens=sample.tokens)
             if stats.timed_out and not sample.finished:
                 candidate.error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out after "
@@ -232,6 +245,8 @@ class BtgenBot2Generator(Generator):
                                 "seconds": round(stats.seconds, 3)})
         if reranked is not None:
             self.model_info["rerank"] = reranked
+        if any(trimmed):
+            self.model_info["trimmed"] = trimmed
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")

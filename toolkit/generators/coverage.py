@@ -133,19 +133,24 @@ def named_in_order(description: str, named: Sequence[str]) -> list[str]:
 _TAG = re.compile(r'<\s*([A-Za-z_][\w.]*)((?:[^>"]|"[^"]*(?:"|$))*)(?:>|$)')
 
 
-def used_in_order(tree: str, values: Iterable[str]) -> list[str]:
-    """Those of ``values`` the tree uses, in the order the document first uses them: a value is
-    used as an attribute value, a loop queue item (``a;b``), or in a node's name (``GoToDock``
-    uses ``dock``)."""
-    values = list(values)
-    order: dict[str, None] = {}
+def _element_uses(tree: str, values: Sequence[str]):
+    """For each element of the tree text, first to last, the ``values`` it uses: as an attribute
+    value, a loop queue item (``a;b``), or in its node's name (``GoToDock`` uses ``dock``)."""
     for tag in _TAG.finditer(tree):
         name = tag.group(1).casefold()
         attributes = re.findall(r'=\s*"([^"]*)"', tag.group(2))
         items = set(attributes) | {item for value in attributes for item in value.split(";") if item}
-        for value in values:
-            if value in items or (len(value) > 2 and value.casefold().replace("_", "") in name):
-                order.setdefault(value, None)
+        yield [value for value in values
+               if value in items or (len(value) > 2 and value.casefold().replace("_", "") in name)]
+
+
+def used_in_order(tree: str, values: Iterable[str]) -> list[str]:
+    """Those of ``values`` the tree uses, in the order the document first uses them (a use as
+    :func:`_element_uses` finds one)."""
+    order: dict[str, None] = {}
+    for used in _element_uses(tree, list(values)):
+        for value in used:
+            order.setdefault(value, None)
     return list(order)
 
 
@@ -159,6 +164,17 @@ def order_agreement(tree: str, description: str, named: Sequence[str]) -> int:
         for j, b in enumerate(used):
             lengths[i + 1][j + 1] = lengths[i][j] + 1 if a == b else max(lengths[i][j + 1], lengths[i + 1][j])
     return lengths[-1][-1]
+
+
+def use_counts(tree: str, values: Iterable[str]) -> dict[str, int]:
+    """How many elements of the tree text use each of ``values`` (an element that uses a value in
+    two ports counts once)."""
+    values = list(values)
+    counts = dict.fromkeys(values, 0)
+    for used in _element_uses(tree, values):
+        for value in used:
+            counts[value] += 1
+    return counts
 
 
 def coverage(tree: str, named: Sequence[str]) -> int:
