@@ -26,6 +26,11 @@ def test_surface_forms_and_close_words_count_as_named():
     assert not says("Put it in the bin, red side up", "shelf_a")
     assert not says("a shelf somewhere", "shelf_a")            # the letter is a word of its own
     assert not says("Go to the hallway", "hall_west")
+    # the head of "the west end of the hall", once the hallway is named
+    patrol = "Patrol the hallway once: go out to its west end, walk to the east end, and come back to the west end."
+    assert says(patrol, "hall_west") and says(patrol, "hall_east_end") and not says(patrol, "hall_middle")
+    assert not says("Go out to its west end.", "hall_west")
+    assert not says("If the east end of the hallway is blocked, go round.", "hall_east_end")
 
 
 def test_named_values_are_the_offered_ones_the_text_says():

@@ -15,6 +15,9 @@ A value counts as named when one of its surface forms (:func:`toolkit.synth.word
 "the packing station", "room 101") appears, or when all the words of its name appear close
 together in any order ("the red bin" for ``bin_red``, "the hallway's east end" does not:
 ``hall`` is not ``hallway``), a letter or number right after the word before it ("shelf A").
+The head of a form "the west end of the hall" said on its own ("patrol the hallway: go out to
+its west end") names the value when the description names the hall, or a word that starts with
+it, somewhere.
 A place said only after "from", "off" or "out of" (in the same clause: "starting from packing,
 inspect shelf C" names shelf C) is where the robot starts, not named. A tree
 uses a value when a port or a loop queue carries it, or when a node's name contains it
@@ -68,6 +71,16 @@ def mention_positions(description: str, value: str) -> list[int]:
                 form = form[len(article):]
         if form:
             starts += [len(text[:m.start()].split()) for m in re.finditer(rf"\b{re.escape(form)}\b", text)]
+            head, _, whole = form.partition(" of ")
+            for article in _ARTICLES:
+                if whole.startswith(article):
+                    whole = whole[len(article):]
+            if whole and len(head.split()) >= 2 and re.search(rf"\b{re.escape(whole)}", text):
+                # "patrol the hallway: go out to its west end": the head of "the west end of the hall"
+                # said on its own, where the description names the hall (or the hallway) somewhere;
+                # "the east end of the hallway" spelled out is the rule above's to decide
+                starts += [len(text[:m.start()].split())
+                           for m in re.finditer(rf"\b{re.escape(head)}\b(?! of\b)", text)]
     parts = [p for p in value.casefold().split("_") if p]
     if parts and not (len(parts) == 1 and len(parts[0]) < 3):
         # a letter or a number is said right after the word before it: "shelf a", "room 101"
