@@ -314,3 +314,19 @@ def test_a_tree_that_goes_on_after_the_description_is_trimmed(model_dir):
     assert trimming.model_info.get("trimmed", [[]]) == [expected.dropped]
     assert expected.dropped, untrimmed          # what the shipped adapter does on this task
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+
+
+def test_each_kind_of_request_finds_its_adapter(tmp_path):
+    """One-shot and repair requests go to their own shipped adapter when it is there, unless the user
+    names an adapter (which then answers everything) or names theirs too."""
+    from toolkit.generators.btgenbot2 import _special_adapter
+
+    shipped = tmp_path / "btgenbot2-repair"
+    assert _special_adapter(None, None, shipped) is None                    # not shipped: the main adapter
+    shipped.mkdir()
+    (shipped / "adapter_config.json").write_text("{}")
+    assert _special_adapter(None, None, shipped) == str(shipped)
+    assert _special_adapter(None, "runs/x/adapter", shipped) == "runs/x/adapter"
+    assert _special_adapter("runs/r", "runs/x/adapter", shipped) == "runs/r"
+    assert _special_adapter("same", "runs/x/adapter", shipped) == "runs/x/adapter"
+    assert _special_adapter("SAME", None, shipped) is None

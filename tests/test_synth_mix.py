@@ -11,7 +11,8 @@ from toolkit.cli import main
 from toolkit.errors import BtgenError
 from toolkit.generators.base import GenerationRequest, action_specs
 from toolkit.generators.prompt import COMPACT_INSTRUCTION, REPAIR_INSTRUCTION, alpaca_input, render_prompt
-from toolkit.synth.mix import PERSISTENT_REASONS, build_mix, one_shot_record, recovery_record, repair_record
+from toolkit.synth.mix import PERSISTENT_REASONS, PRECONDITIONS, build_mix, one_shot_record, precondition_record, \
+    recovery_record, repair_record
 from toolkit.synth.pipeline import shipped_palette
 from toolkit.train.data import prompt_text
 from toolkit.tree.parse import parse_document
@@ -179,6 +180,68 @@ def test_mix_command_writes_the_file_and_reports_user_errors(tmp_path, capsys):
     assert caught.value.diagnostics[0].code == "U001"
 
 
+CHARGE_TRIP = ('<Sequence>\n      <MoveTo location="shelf_b"/>\n      <GoToDock/>\n      <Charge/>\n'
+               '      <MoveTo location="packing"/>\n    </Sequence>')
+
+
+def test_precondition_record_takes_the_set_up_step_away_and_answers_with_the_pair():
+    rec = record("Drive to shelf B, dock and charge, then go on to packing.", CHARGE_TRIP,
+                 names=("MoveTo", "GoToDock", "Charge"))
+    new = precondition_record(rec, PALETTE, random.Random(0))
+    assert new["kind"] == "repair" and new["repair"] == "precondition" and new["derived_from"] == "r0"
+    current = new["input"].split("### Current tree:\n")[1].split("\n\n### Failure:")[0]
+    assert parse_document(current) == parse_document(doc(CHARGE_TRIP.replace("      <GoToDock/>\n", "")))
+    failure = json.loads(new["input"].split("### Failure:\n")[1])
+    assert failure["node"] == "Charge" and failure["reason"].startswith("not at the dock (")
+    # the answer is the pair: spliced in at the failing step, it gives back the original tree
+    report = validate_text(new["output"], PALETTE, options=ValidationOptions(actions={"GoToDock", "Charge"}))
+    assert report.valid, report.errors
+    subtree = replacement_of(new["output"])[1]
+    assert subtree.type_id == "Sequence" and [c.type_id for c in subtree.children] == ["GoToDock", "Charge"]
+    request = GenerationRequest(description=rec["input"].split("\n\nActions:")[0],
+                                actions=action_specs(PALETTE, ("MoveTo", "GoToDock", "Charge")),
+                                kind="repair", tree=current, failure=failure)
+    assert prompt_text(new) == render_prompt(request)
+
+
+def test_a_place_needs_the_pick_of_its_own_cube():
+    palette = shipped_palette("tabletop_manipulator", "tabletop")[0]
+    names = ("Pick", "Place")
+    picked = ('<Sequence>\n      <Pick object="red_small"/>\n      <Place object="red_small" target="bin_red"/>\n'
+              '    </Sequence>')
+    rec = {**record("Put the small red cube in the red bin.", picked), "palette": "tabletop_manipulator",
+           "world": "tabletop", "input": alpaca_input("Put the small red cube in the red bin.",
+                                                      action_specs(palette, names))}
+    new = precondition_record(rec, palette, random.Random(0))
+    failure = json.loads(new["input"].split("### Failure:\n")[1])
+    assert failure["node"] == "Place" and failure["reason"] == "the gripper does not hold red_small"
+    other = {**rec, "output": doc(picked.replace('<Pick object="red_small"/>', '<Pick object="blue_large"/>'))}
+    assert precondition_record(other, palette, random.Random(0)) is None      # not the cube it places
+
+
+def test_a_pair_without_the_ports_its_reason_names_is_skipped(tmp_path):
+    """Regression: a corpus tree of another robot's ``<Pick/><Place/>`` (no ports; palette inferred
+    from the tree) stopped ``btgen mix --preconditions`` with a KeyError."""
+    from toolkit.synth.pipeline import record_palette
+
+    bare = {"instruction": "Write the tree.", "id": "00686", "source": "corpus", "palette": "inferred",
+            "input": "First, pick. Then place.\n\nActions: [Pick, Place]",
+            "output": doc("<Sequence>\n      <Pick/>\n      <Place/>\n    </Sequence>")}
+    assert precondition_record(bare, record_palette(bare), random.Random(0)) is None
+    train = tmp_path / "train.jsonl"
+    train.write_text(json.dumps(bare) + "\n")
+    assert build_mix(train, repairs=0, one_shot=0, preconditions=1, derived_only=True) == []
+
+
+def test_derived_only_leaves_the_split_out(tmp_path):
+    train = tmp_path / "train.jsonl"
+    records = [record("Drive to shelf B, dock and charge, then go on to packing.", CHARGE_TRIP,
+                      names=("MoveTo", "GoToDock", "Charge"))]
+    train.write_text("".join(json.dumps(r) + "\n" for r in records))
+    mixed = build_mix(train, repairs=1, one_shot=0, preconditions=2, derived_only=True)
+    assert [(r["kind"], r["repair"]) for r in mixed] == [("repair", "retry"), ("repair", "precondition")]
+
+
 def test_persistent_reasons_are_the_simulators_words():
     """The recovery records' failure reasons must read like what the runtime validator sends from
     the simulator, or the model learns phrases it never sees at run time: every fixed part of each
@@ -189,7 +252,8 @@ def test_persistent_reasons_are_the_simulators_words():
     import toolkit.sim
 
     source = " ".join(p.read_text() for p in Path(toolkit.sim.__file__).parent.rglob("*.py"))
-    for reasons in PERSISTENT_REASONS.values():
+    preconditions = [reason for _, _, reason in PRECONDITIONS.values()]
+    for reasons in list(PERSISTENT_REASONS.values()) + [preconditions]:
         for reason in reasons:
             for part in re.split(r"\{\w+\}|\d+(?:\.\d+)?|\bdock\b", reason):  # ports, numbers, the dock
                 for piece in (p.strip(" :") for p in part.split(": ")):

@@ -19,7 +19,8 @@ def register(subparsers) -> None:
                     "--repairs records that ask for the replacement of a failing action leaf (as error "
                     "recovery prompts; the answer retries the leaf), then --recoveries repair records made by "
                     "taking a Fallback around an action leaf out of a training tree and failing the bare leaf "
-                    "(the answer is the Fallback the tree had). Train on it with `btgen train OUT`. The "
+                    "(the answer is the Fallback the tree had), then --preconditions repair records whose failing step lacks "
+                    "the step before it (the answer is the pair). Train on it with `btgen train OUT`. The "
                     "same TRAIN, counts and --seed give the same bytes. Exit 0 on success, 2 on a usage or "
                     "input error.",
         epilog=examples("btgen mix datasets/btgen-synth/train.jsonl --out ~/.cache/btgen/mix.jsonl "
@@ -36,6 +37,12 @@ def register(subparsers) -> None:
                         help="retry repair records to add (default 800)")
     parser.add_argument("--recoveries", type=int, default=800, metavar="N",
                         help="fallback repair records to add, as many as the split's trees allow (default 800)")
+    parser.add_argument("--preconditions", type=int, default=0, metavar="N",
+                        help="precondition repair records to add: a set-up step (Pick before Place, GoToDock "
+                             "before Charge, MoveTo before OpenDoor) taken out of a training tree, the next step "
+                             "failing for want of it, the pair as the answer (default 0)")
+    parser.add_argument("--derived-only", action="store_true",
+                        help="write only the added records, not TRAIN's own (the data of a repair adapter)")
     parser.add_argument("--focus", metavar="SOURCE", default=None,
                         help="keep only TRAIN's records of this source (e.g. motif) plus --replay others: "
                              "the data of a later training stage")
@@ -57,6 +64,7 @@ def run(args) -> int:
             print(f"mix: {message} ({time.perf_counter() - started:.1f} s)", file=sys.stderr, flush=True)
 
     records = build_mix(args.train, repairs=args.repairs, one_shot=args.one_shot, recoveries=args.recoveries,
+                        preconditions=args.preconditions, derived_only=args.derived_only,
                         focus=args.focus, replay=args.replay,
                         seed=args.seed, progress=progress)
     try:

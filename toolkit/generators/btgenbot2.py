@@ -18,6 +18,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
 ``one_shot_adapter`` the adapter for requests that carry a worked example (``--shots 1``); by
                   default the shipped one-shot adapter when present and ``adapter`` is not
                   given, else ``adapter``; ``same`` uses ``adapter`` for every request
+``repair_adapter`` the adapter for runtime repair requests (error recovery); by default the shipped
+                  repair adapter when present and ``adapter`` is not given, else ``adapter``;
+                  ``same`` uses ``adapter`` for them
 ``constrained``   ``true`` (default) or ``false`` (free decoding, for comparison)
 ``max_new_tokens`` token budget per candidate (default 384); a constrained answer that reaches
                   it is closed to a valid document (``closed`` in ``model_info``)
@@ -86,6 +89,15 @@ def _flag(name: str, value) -> bool:
     raise ValueError(f"option {name} must be true or false, not {value!r}")
 
 
+def _special_adapter(chosen, adapter, shipped):
+    """The adapter for one kind of request (one-shot, repair): ``chosen`` when given (``same``:
+    ``adapter``), else the ``shipped`` one when it is there and the user named no ``adapter``, else
+    ``adapter``: an adapter the user names answers every request unless they name this one too."""
+    if chosen is None:
+        return str(shipped) if adapter is None and (shipped / "adapter_config.json").is_file() else adapter
+    return adapter if str(chosen).lower() == "same" else chosen
+
+
 def shared_decoder(base_model=None, adapter=None, dtype="fp32"):
     """The process-wide (LoadedModel, Decoder) for these settings, loaded on first use."""
     from ..model.decode import Decoder
@@ -118,19 +130,15 @@ class BtgenBot2Generator(Generator):
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
-                 one_shot_adapter=None, trim=True, **options):
+                 one_shot_adapter=None, repair_adapter=None, trim=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
         self.adapter = adapter
-        if one_shot_adapter is None:
-            from ..model.load import SHIPPED_ONE_SHOT_ADAPTER
+        from ..model.load import SHIPPED_ONE_SHOT_ADAPTER, SHIPPED_REPAIR_ADAPTER
 
-            shipped = (SHIPPED_ONE_SHOT_ADAPTER / "adapter_config.json").is_file()
-            one_shot_adapter = str(SHIPPED_ONE_SHOT_ADAPTER) if adapter is None and shipped else adapter
-        elif str(one_shot_adapter).lower() == "same":
-            one_shot_adapter = adapter
-        self.one_shot_adapter = one_shot_adapter
+        self.one_shot_adapter = _special_adapter(one_shot_adapter, adapter, SHIPPED_ONE_SHOT_ADAPTER)
+        self.repair_adapter = _special_adapter(repair_adapter, adapter, SHIPPED_REPAIR_ADAPTER)
         self.constrained = _flag("constrained", constrained)
         self.jump_forward = _flag("jump_forward", jump_forward)
         self.dataflow = _flag("dataflow", dataflow)
@@ -164,10 +172,11 @@ class BtgenBot2Generator(Generator):
         self.palette = palette
 
     # ---------------------------------------------------------------- model
-    def decoder(self, one_shot: bool = False):
-        """The (LoadedModel, Decoder) pair, with :attr:`one_shot_adapter` when ``one_shot``; raises
-        :class:`BtgenError` when the model cannot be loaded."""
-        adapter = self.one_shot_adapter if one_shot else self.adapter
+    def decoder(self, one_shot: bool = False, repair: bool = False):
+        """The (LoadedModel, Decoder) pair, with :attr:`repair_adapter` for a repair, else with
+        :attr:`one_shot_adapter` when ``one_shot``; raises :class:`BtgenError` when the model cannot
+        be loaded."""
+        adapter = self.repair_adapter if repair else self.one_shot_adapter if one_shot else self.adapter
         loaded, decoder = shared_decoder(self.base_model, adapter, self.dtype)
         self.model_info = {"model": loaded.describe(), "base": loaded.base, "adapter": loaded.adapter,
                            "dtype": loaded.dtype, "constrained": self.constrained, "notes": list(loaded.notes),
@@ -179,7 +188,7 @@ class BtgenBot2Generator(Generator):
         started = time.perf_counter()
         try:
             # a request with a worked example goes to the adapter trained on such prompts
-            loaded, decoder = self.decoder(one_shot=bool(request.examples) and not repair)
+            loaded, decoder = self.decoder(one_shot=bool(request.examples) and not repair, repair=repair)
         except BtgenError as exc:
             first = exc.diagnostics[0]
             return GenerationResult([], time.perf_counter() - started, failure(first.code, first.message))

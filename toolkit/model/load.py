@@ -27,6 +27,8 @@ EMBEDDED_ALIASES = (None, "", "embedded", "smollm2", "smollm2-135m-instruct")
 SHIPPED_ADAPTER = Path(__file__).resolve().parent / "adapters" / "btgenbot2"
 #: the adapter shipped for prompts with a worked example (``--shots 1``), trained further on them
 SHIPPED_ONE_SHOT_ADAPTER = SHIPPED_ADAPTER.parent / "btgenbot2-one-shot"
+#: the adapter shipped for runtime repair requests (error recovery), trained further on them
+SHIPPED_REPAIR_ADAPTER = SHIPPED_ADAPTER.parent / "btgenbot2-repair"
 DTYPES = ("fp32", "bf16")
 _HUB_ID = re.compile(r"^[A-Za-z0-9][\w.-]*/[\w.-]+$")
 

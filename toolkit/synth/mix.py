@@ -18,6 +18,13 @@ repair request of error recovery (``--er``). :func:`build_mix` adds both, from t
   (or ``ReactiveFallback``) whose first child is an action leaf loses that fallback: the leaf stands
   alone in its place. That leaf then fails in the executor as above, and the answer is the fallback
   the record's author wrote, so splicing the answer in gives back the original tree.
+* **repair** (``repair: precondition``): a step that fails because the step before it is missing:
+  ``Place`` or ``Stack`` without the ``Pick`` of the same cube ("the gripper does not hold ..."),
+  ``Charge`` without ``GoToDock`` ("not at the dock"), ``OpenDoor`` without the ``MoveTo`` that
+  brings the robot to it ("out of reach"). A record whose tree has such a pair in a sequence loses
+  the first step; the second fails with the simulator's reason, and the answer is the pair, a
+  ``Sequence``, so splicing it in gives back the original tree. Retries and fallbacks cannot
+  answer these failures, and the adapter trained without such records answered them so.
 
 Records keep the source's fields; ``kind`` says ``one-shot`` or ``repair`` (``repair`` says which of
 the two) and ``derived_from`` names the source record. The test split is never read, so held-out text metrics stay zero-shot.
@@ -68,6 +75,17 @@ PERSISTENT_REASONS: dict[str, tuple[str, ...]] = {
     "GoToDock": ("no path to dock: the planner failed (planner_failure fault)",),
     "FollowPath": ("path blocked 1.8 m ahead: corridor 2 is blocked",),
     "OpenDoor": ("door {door} is jammed",),
+}
+
+
+#: a failing step -> (the step that sets up its precondition, the ports the two share, the
+#: simulator's reason when the set-up is missing: ``{port}`` is the failing leaf's port value,
+#: ``{distance}`` a distance in metres)
+PRECONDITIONS: dict[str, tuple[str, tuple[str, ...], str]] = {
+    "Place": ("Pick", ("object",), "the gripper does not hold {object}"),
+    "Stack": ("Pick", ("object",), "the gripper does not hold {object}"),
+    "Charge": ("GoToDock", (), "not at the dock ({distance} m away)"),
+    "OpenDoor": ("MoveTo", (), "door {door} is out of reach ({distance} m away, reach 1.5 m)"),
 }
 
 
@@ -193,6 +211,53 @@ def recovery_record(record: dict, palette, rng: random.Random) -> dict | None:
     return None
 
 
+def precondition_record(record: dict, palette, rng: random.Random) -> dict | None:
+    """A precondition repair record: a sequence's set-up step (``Pick`` before ``Place``, ...) is
+    taken away, the step after it fails for want of it, and the answer is the two in a ``Sequence``.
+    None when the tree has no such pair whose failure would reach the root."""
+    document = parse_document(record["output"])
+    sites = [(tree_index, path) for tree_index, tree in enumerate(document.trees)
+             for path in _precondition_sites(tree.children, (), palette)]
+    rng.shuffle(sites)
+    for tree_index, path in sites[:3]:
+        ablated = copy.deepcopy(document)
+        siblings = _siblings(ablated.trees[tree_index].children, path)
+        setup, step = siblings[path[-1]], siblings[path[-1] + 1]
+        del siblings[path[-1]]
+        try:
+            reason = PRECONDITIONS[step.type_id][2].format(**step.port_attributes(),
+                                                           distance=f"{rng.uniform(2.0, 9.0):.1f}")
+        except KeyError:   # the step lacks the port its reason names
+            continue
+        failure = _escaping_failure(ablated, palette, lambda node, step=step: node.element is step, reason)
+        if failure is None:
+            continue
+        pair = Node("Sequence", {}, [setup, step])
+        return {**record, "instruction": REPAIR_INSTRUCTION,
+                "input": repair_input(record["input"], serialize(ablated), failure),
+                "output": _repair_answer(pair), "kind": "repair", "repair": "precondition",
+                "derived_from": record.get("id")}
+    return None
+
+
+def _precondition_sites(children: list[Node], prefix: tuple[int, ...], palette):
+    """Index paths of set-up steps that a later sibling in the same sequence needs (see :data:`PRECONDITIONS`)."""
+    from ..model.repeats import SEQUENCES
+
+    for index, node in enumerate(children):
+        path = prefix + (index,)
+        if node.type_id in SEQUENCES:
+            kids = node.children
+            for i in range(len(kids) - 1):
+                setup, step = kids[i], kids[i + 1]
+                need = PRECONDITIONS.get(step.type_id or "")
+                if need and setup.type_id == need[0] and _is_action_leaf(setup, palette) \
+                        and _is_action_leaf(step, palette) and all(
+                            setup.port_attributes().get(p) == step.port_attributes().get(p) for p in need[1]):
+                    yield path + (i,)
+        yield from _precondition_sites(node.children, path, palette)
+
+
 def _recovery_sites(children: list[Node], prefix: tuple[int, ...]):
     """Index paths (child positions from a tree's top) of the recovery controls below ``children``."""
     for index, node in enumerate(children):
@@ -225,11 +290,13 @@ def one_shot_record(record: dict, corpus: Path) -> dict | None:
     return None
 
 
-def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int = 0, seed: int = 0,
-              focus: str | None = None, replay: int = 0,
+def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int = 0, preconditions: int = 0,
+              seed: int = 0, focus: str | None = None, replay: int = 0, derived_only: bool = False,
               progress: Callable[[str], None] | None = None) -> list[dict]:
     """The training split's records followed by ``one_shot`` one-shot records, ``repairs`` retry
-    repair records and ``recoveries`` recovery repair records.
+    repair records, ``recoveries`` recovery repair records and ``preconditions`` precondition repair
+    records. With ``derived_only`` the split's own records are left out (the data of an adapter
+    that only answers repairs).
 
     With ``focus`` (a record ``source``, e.g. ``motif``), the split is first narrowed to that source's
     records plus ``replay`` records drawn (seeded) from the others: a later training stage on new data
@@ -240,8 +307,9 @@ def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int
     if not path.is_file():
         raise BtgenError(error("L004", f"training split {path} not found", file=str(path),
                                hint="build it with btgen synth --out DIR, then pass DIR/train.jsonl"))
-    if min(repairs, one_shot, recoveries) < 0:
-        raise BtgenError(error("U001", "--one-shot, --repairs and --recoveries take a count of records, 0 or more"))
+    if min(repairs, one_shot, recoveries, preconditions) < 0:
+        raise BtgenError(error("U001", "--one-shot, --repairs, --recoveries and --preconditions take a count of "
+                                       "records, 0 or more"))
     records = read_records(path)
     if focus is not None:
         focused = [r for r in records if r.get("source") == focus]
@@ -253,12 +321,14 @@ def build_mix(train: str | Path, *, repairs: int, one_shot: int, recoveries: int
         rehearsed = random.Random(f"{seed}:replay").sample(others, min(max(replay, 0), len(others)))
         records = focused + rehearsed
         (progress or (lambda message: None))(f"focus on {focus}: {len(focused)} records, {len(rehearsed)} replayed")
-    out = [dict(r) for r in records]
+    out = [] if derived_only else [dict(r) for r in records]
     say = progress or (lambda message: None)
     makers = {"one-shot": lambda record, rng: one_shot_record(record, path),
               "repair": lambda record, rng: repair_record(record, record_palette(record), rng),
-              "recovery": lambda record, rng: recovery_record(record, record_palette(record), rng)}
-    for kind, wanted in (("one-shot", one_shot), ("repair", repairs), ("recovery", recoveries)):
+              "recovery": lambda record, rng: recovery_record(record, record_palette(record), rng),
+              "precondition": lambda record, rng: precondition_record(record, record_palette(record), rng)}
+    for kind, wanted in (("one-shot", one_shot), ("repair", repairs), ("recovery", recoveries),
+                         ("precondition", preconditions)):
         made = 0
         order = list(range(len(records)))
         random.Random(f"{seed}:{kind}").shuffle(order)
