@@ -262,3 +262,17 @@ def test_sigterm_stops_training_like_ctrl_c():
     finally:
         restore()
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_bf16_on_a_cpu_without_bf16_instructions_is_warned_about():
+    """Regression: on an AVX2-only CPU (AMD EPYC) --precision bf16 ran torch's reference matrix
+    product, and a first step had not finished after 11 minutes of CPU time (fp32: 14 s)."""
+    from toolkit.train.loop import bf16_warning, cpu_has_bf16
+
+    avx2 = "processor\t: 0\nflags\t\t: fpu sse sse2 avx avx2 fma\n"
+    amx = "processor\t: 0\nflags\t\t: fpu avx2 avx512f avx512_bf16 amx_bf16 amx_tile\n"
+    assert cpu_has_bf16(avx2) is False and cpu_has_bf16(amx) is True and cpu_has_bf16("no flags here") is None
+    message = bf16_warning("cpu", "bf16", avx2)
+    assert message.startswith("warning L006") and "--precision fp32" in message
+    assert bf16_warning("cpu", "bf16", amx) is None
+    assert bf16_warning("cpu", "fp32", avx2) is None and bf16_warning("cuda", "bf16", avx2) is None

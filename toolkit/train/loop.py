@@ -91,6 +91,37 @@ class TrainResult:
     summary: dict = field(default_factory=dict)
 
 
+#: CPU flags under which torch's bf16 matrix products run on fast kernels (oneDNN); without one of
+#: them a bf16 autocast step falls back to a reference loop, tens of times slower than fp32
+BF16_CPU_FLAGS = ("avx512_bf16", "amx_bf16")
+
+
+def cpu_has_bf16(cpuinfo: str | None = None) -> bool | None:
+    """Whether this CPU has bf16 instructions (:data:`BF16_CPU_FLAGS`); None where that cannot be
+    told (no ``/proc/cpuinfo``). ``cpuinfo``: the file's text, for tests."""
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            return None
+    flags = set()
+    for line in cpuinfo.splitlines():
+        if line.startswith("flags"):
+            flags.update(line.split(":", 1)[-1].split())
+    if not flags:
+        return None
+    return any(flag in flags for flag in BF16_CPU_FLAGS)
+
+
+def bf16_warning(device: str, precision: str, cpuinfo: str | None = None) -> str | None:
+    """The L006 warning when bf16 autocast is asked for on a CPU without bf16 instructions, else None."""
+    if device != "cpu" or precision != "bf16" or cpu_has_bf16(cpuinfo) is not False:
+        return None
+    return ("warning L006: --precision bf16 on a CPU without bf16 instructions (no avx512_bf16 or amx_bf16): "
+            "torch's bf16 matrix products fall back to a reference loop, tens of times slower than fp32; "
+            "hint: use --precision fp32 on this machine")
+
+
 def _say(progress, message: str) -> None:
     if progress is not None:
         progress(message)
@@ -329,6 +360,9 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         _say(progress, f"resuming {out} from {checkpoint.name} (step {step} of {total_steps})")
     method = (f"QLoRA (4-bit NF4, bf16 compute) on {device}" if qlora else
               f"LoRA ({'bf16 autocast' if config.precision == 'bf16' else 'fp32'}) on {device}")
+    slow = bf16_warning(device, "bf16" if qlora else config.precision)
+    if slow:
+        _say(progress, slow)
     _say(progress, f"training {base} with {method}: {len(examples)} examples ({dropped} longer than "
                    f"{max_length} tokens left out), {trainable / 1e6:.2f}M trainable parameters, "
                    f"batch {config.batch_size} x {accumulation}, {per_epoch} steps per epoch, {total_steps} steps; "
