@@ -228,13 +228,13 @@ class BtgenBot2Generator(Generator):
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
+        from .trim import trim_after_coverage
+
         candidates = []
         trimmed = []
         for sample in stats.samples:
             text = sample.text
             if self.trim and not repair:
-                from .trim import trim_after_coverage
-
                 cut = trim_after_coverage(text, request.description, request.actions)
                 text = cut.text
                 trimmed.append(cut.dropped)

@@ -38,6 +38,14 @@ def _words(text: str) -> list[str]:
     return [w if w[0].isalnum() else "|" for w in _WORD.findall(text.casefold())]
 
 
+def _without_article(phrase: str) -> str:
+    """``phrase`` without a leading "the", "a" or "an"."""
+    for article in _ARTICLES:
+        if phrase.startswith(article):
+            return phrase[len(article):]
+    return phrase
+
+
 def offered_values(actions: Sequence) -> list[str]:
     """The world's names that the action list's world-bound ports take, in order, once each (an
     enum's members are words like "red" or "any" that a description uses for other things)."""
@@ -65,16 +73,11 @@ def mention_positions(description: str, value: str) -> list[int]:
     words = text.split()
     starts = []   # word indexes where a mention begins
     for form in value_forms(value):
-        form = " ".join(_words(form))
-        for article in _ARTICLES:
-            if form.startswith(article):
-                form = form[len(article):]
+        form = _without_article(" ".join(_words(form)))
         if form:
             starts += [len(text[:m.start()].split()) for m in re.finditer(rf"\b{re.escape(form)}\b", text)]
             head, _, whole = form.partition(" of ")
-            for article in _ARTICLES:
-                if whole.startswith(article):
-                    whole = whole[len(article):]
+            whole = _without_article(whole)
             if whole and len(head.split()) >= 2 and re.search(rf"\b{re.escape(whole)}", text):
                 # "patrol the hallway: go out to its west end": the head of "the west end of the hall"
                 # said on its own, where the description names the hall (or the hallway) somewhere;

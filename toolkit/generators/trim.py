@@ -22,13 +22,12 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 from ..errors import BtgenError
+from ..model.repeats import SEQUENCES
 from .coverage import mention_positions, named_values, offered_values, use_counts
 
 #: words that ask for more uses of a place or an object than the description names it
 REPETITION = re.compile(r"\b(twice|thrice|again|times|repeat\w*|laps?|rounds?|until|keep\w*|every|each|"
                         r"loop\w*|back and forth|in turn|over and over|whenever|as long as)\b", re.I)
-#: top nodes whose children run one after another, once each
-_SEQUENCES = {"Sequence", "ReactiveSequence", "SequenceWithMemory"}
 
 
 @dataclass
@@ -58,7 +57,7 @@ def trim_after_coverage(tree: str, description: str, actions: Sequence) -> Trimm
         return Trimmed(tree)
     main = root.find("BehaviorTree")
     top = next((child for child in main if isinstance(child.tag, str)), None) if main is not None else None
-    if top is None or top.tag not in _SEQUENCES:
+    if top is None or top.tag not in SEQUENCES:
         return Trimmed(tree)
     children = [child for child in top if isinstance(child.tag, str)]
     world = offered_values(actions)

@@ -151,6 +151,14 @@ def _repair_answer(subtree: Node) -> str:
                                     f"{serialize_node(subtree)}</BehaviorTree></root>"))
 
 
+def _repair_record(record: dict, current: Document, failure: dict, answer: Node, kind: str) -> dict:
+    """The repair record derived from ``record``: the request the runtime validator would send for
+    ``failure`` in the ``current`` tree, answered with the subtree ``answer``; ``kind`` names the repair."""
+    return {**record, "instruction": REPAIR_INSTRUCTION,
+            "input": repair_input(record["input"], serialize(current), failure),
+            "output": _repair_answer(answer), "kind": "repair", "repair": kind, "derived_from": record.get("id")}
+
+
 def _is_action_leaf(node: Node, palette) -> bool:
     model = palette.get(node.type_id or "")
     return not node.children and not node.is_subtree and model is not None and model.kind == "action" \
@@ -178,10 +186,7 @@ def repair_record(record: dict, palette, rng: random.Random) -> dict | None:
         if failure is None:
             continue
         retry = Node("RetryUntilSuccessful", {"num_attempts": str(REPAIR_ATTEMPTS)}, [leaf.element])
-        return {**record, "instruction": REPAIR_INSTRUCTION,
-                "input": repair_input(record["input"], serialize(document), failure),
-                "output": _repair_answer(retry), "kind": "repair", "repair": "retry",
-                "derived_from": record.get("id")}
+        return _repair_record(record, document, failure, retry, "retry")
     return None
 
 
@@ -204,10 +209,7 @@ def recovery_record(record: dict, palette, rng: random.Random) -> dict | None:
                                     _reason(leaf.type_id, leaf.port_attributes(), rng, PERSISTENT_REASONS))
         if failure is None:
             continue
-        return {**record, "instruction": REPAIR_INSTRUCTION,
-                "input": repair_input(record["input"], serialize(ablated), failure),
-                "output": _repair_answer(recovery), "kind": "repair", "repair": "recovery",
-                "derived_from": record.get("id")}
+        return _repair_record(record, ablated, failure, recovery, "recovery")
     return None
 
 
@@ -223,20 +225,16 @@ def precondition_record(record: dict, palette, rng: random.Random) -> dict | Non
         ablated = copy.deepcopy(document)
         siblings = _siblings(ablated.trees[tree_index].children, path)
         setup, step = siblings[path[-1]], siblings[path[-1] + 1]
-        del siblings[path[-1]]
         try:
             reason = PRECONDITIONS[step.type_id][2].format(**step.port_attributes(),
                                                            distance=f"{rng.uniform(2.0, 9.0):.1f}")
         except KeyError:   # the step lacks the port its reason names
             continue
+        del siblings[path[-1]]
         failure = _escaping_failure(ablated, palette, lambda node, step=step: node.element is step, reason)
         if failure is None:
             continue
-        pair = Node("Sequence", {}, [setup, step])
-        return {**record, "instruction": REPAIR_INSTRUCTION,
-                "input": repair_input(record["input"], serialize(ablated), failure),
-                "output": _repair_answer(pair), "kind": "repair", "repair": "precondition",
-                "derived_from": record.get("id")}
+        return _repair_record(record, ablated, failure, Node("Sequence", {}, [setup, step]), "precondition")
     return None
 
 
