@@ -330,3 +330,52 @@ def test_each_kind_of_request_finds_its_adapter(tmp_path):
     assert _special_adapter("runs/r", "runs/x/adapter", shipped) == "runs/r"
     assert _special_adapter("same", "runs/x/adapter", shipped) == "runs/x/adapter"
     assert _special_adapter("SAME", None, shipped) is None
+
+
+def test_the_top_sequence_waits_for_the_action_it_left_out(model_dir):
+    """manip-easy-02 ("carry it over the bin and just let go"): the shipped adapter picks the cube,
+    moves over the bin and closes the tree, never writing the OpenGripper of the list. With ``cover``
+    (the default) its close is redirected and the tree lets go."""
+    from toolkit.model.cover import unused
+
+    task = load_task("manip-easy-02")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    loose = get_generator("btgenbot2", cover="false", max_new_tokens="160").generate(request).candidates[0].text
+    assert unused(loose, ["OpenGripper"]) == ["OpenGripper"], loose   # what the shipped adapter does here
+    text = get_generator("btgenbot2", max_new_tokens="160").generate(request).candidates[0].text
+    assert unused(text, ["Pick", "MoveArmTo", "OpenGripper"]) == []
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+
+
+def test_a_guard_top_that_leaves_the_trip_out_goes_on_inside_a_sequence(model_dir):
+    """nav-medium-02 ("check the battery first ... before setting off"): the adapter writes only the
+    battery Fallback. The cover guard reopens it inside a Sequence and the model adds the drive."""
+    from toolkit.model.cover import top_name, unused
+
+    task = load_task("nav-medium-02")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    generator = get_generator("btgenbot2", max_new_tokens="200")
+    text = generator.generate(request).candidates[0].text
+    assert generator.model_info.get("wrapped") == [0]
+    assert top_name(text) == "Sequence" and unused(text, ["MoveTo", "GoToDock", "Charge"]) == []
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+
+
+def test_drafts_keep_the_greedy_answer_under_the_cover_guard(generator):
+    """The cover guard's redirect happens in a plain step; a draft that would close early is cut there,
+    so speculative decoding still writes greedy decoding's own answer."""
+    from toolkit.generators.btgenbot2 import model_prompt
+    from toolkit.generators.corpus import shot_corpus
+    from toolkit.model.cover import required_leaves
+    from toolkit.model.drafts import drafts_for_corpus
+
+    loaded, decoder = generator.decoder()
+    decoder.drafts = decoder.drafts or drafts_for_corpus(shot_corpus(), decoder.tokenizer)
+    request = request_for_task(load_task("manip-easy-02"))
+    ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    grammar = decoder.compiled(request.actions)
+    require = required_leaves(request.actions)
+    plain, drafted = (decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=160,
+                                     speculate=size, require=require).samples[0] for size in (0, 8))
+    assert drafted.text == plain.text
+    assert "<OpenGripper" in plain.text

@@ -284,3 +284,30 @@ def test_closing_suffix_closes_a_cut_document():
     palette = small_palette("palette: empty\nnodes: {}\n")
     assert validate_text(text + suffix, palette).valid
     assert not between_elements('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><MoveTo location="do')
+
+
+def test_a_grammar_without_retries_offers_every_other_built_in(compiler):
+    """``without`` drops the named built-ins and nothing else (a repair whose retries ran out)."""
+    actions = [ActionSpec("Pick", "action", [PortSpec("object", "input", "object", True, ["red_small", "red_large"])])]
+
+    def accepts(body: str, without=frozenset()) -> bool:
+        grammar = compiler.compile_grammar(compile_ebnf(actions, repair=True, without=without))
+        matcher = xgr.GrammarMatcher(grammar, terminate_without_stop_token=True)
+        text = f'<root BTCPP_format="4"><BehaviorTree ID="Repair">{body}</BehaviorTree></root>'
+        return matcher.accept_string(text) and matcher.is_completed()
+
+    retry = '<RetryUntilSuccessful num_attempts="3"><Pick object="red_small"/></RetryUntilSuccessful>'
+    other = '<Fallback><Pick object="red_small"/><Pick object="red_large"/></Fallback>'
+    assert accepts(retry) and accepts(other)
+    assert not accepts(retry, frozenset({"RetryUntilSuccessful"}))
+    assert accepts(other, frozenset({"RetryUntilSuccessful"}))
+    assert accepts('<Repeat num_cycles="2"><Pick object="red_small"/></Repeat>', frozenset({"RetryUntilSuccessful"}))
+
+
+def test_spent_retries_reads_the_failing_path():
+    from toolkit.generators.btgenbot2 import spent_retries
+
+    assert spent_retries({"path": "MainTree/Sequence/RetryUntilSuccessful/Pick"}) == {"RetryUntilSuccessful"}
+    assert spent_retries({"path": "MainTree/Sequence/Pick"}) == frozenset()
+    assert spent_retries({"path": "MainTree/RetryUntilSuccessful"}) == frozenset()   # the failing node itself
+    assert spent_retries(None) == spent_retries({}) == frozenset()

@@ -51,6 +51,14 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
                   description asks for repetition); ``model_info["trimmed"]`` lists them
+``cover``         ``true`` (default): a new tree's top sequence may not close while an action or
+                  condition of the request's list is unused; a finished tree whose top node is
+                  not a sequence and leaves one out is put into a new ``<Sequence>`` and goes on
+                  from there (:mod:`toolkit.model.cover`); ``model_info["wrapped"]`` says which
+``retry_once``    ``true`` (default): a repair of a leaf that fails inside a ``RetryUntilSuccessful``
+                  (its attempts ran out) is not offered ``RetryUntilSuccessful`` again
+                  (:func:`spent_retries`): another retry of the same step nests retries
+                  and fails the same way; the model has to write some other recovery
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
                   candidate, decode the greedy one and ``N - 1`` samples (one batch, at
                   ``sample_temperature``), and answer with the one that best agrees with the
@@ -65,6 +73,7 @@ time budget runs out), never raised.
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 
@@ -87,6 +96,19 @@ def _flag(name: str, value) -> bool:
     if text in _FALSE:
         return False
     raise ValueError(f"option {name} must be true or false, not {value!r}")
+
+
+#: the decorators whose attempts a failure inside them has used up
+RETRIES = frozenset({"RetryUntilSuccessful"})
+
+
+def spent_retries(failure: dict | None) -> frozenset:
+    """The retry decorators a repair should not be offered: those the failing node already sits in
+    (its failure record's ``path``, ``MainTree/Sequence/RetryUntilSuccessful/Pick``), since their
+    attempts are what ran out."""
+    path = str((failure or {}).get("path") or "")
+    above = {m.group(0) for m in (re.match(r"[A-Za-z_][A-Za-z0-9_]*", part) for part in path.split("/")[:-1]) if m}
+    return frozenset(RETRIES & above)
 
 
 def _special_adapter(chosen, adapter, shipped):
@@ -130,7 +152,8 @@ class BtgenBot2Generator(Generator):
     def __init__(self, base_model: str | None = None, adapter: str | None = None, constrained=True,
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
-                 one_shot_adapter=None, repair_adapter=None, trim=True, **options):
+                 one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
+                 **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -146,6 +169,8 @@ class BtgenBot2Generator(Generator):
         self.names = _flag("names", names)
         self.ground = _flag("ground", ground)
         self.trim = _flag("trim", trim)
+        self.cover = _flag("cover", cover)
+        self.retry_once = _flag("retry_once", retry_once)
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
             raise ValueError("max_new_tokens must be at least 32")
@@ -208,8 +233,9 @@ class BtgenBot2Generator(Generator):
                 from .coverage import grounded_actions
 
                 actions = grounded_actions(request.description, request.actions)
-            grammar = decoder.compiled(actions, repair=repair, child_rules=rules, names=self.names) \
-                if self.constrained else None
+            without = spent_retries(request.failure) if repair and self.retry_once else frozenset()
+            grammar = decoder.compiled(actions, repair=repair, child_rules=rules, names=self.names,
+                                       without=without) if self.constrained else None
             k = max(1, int(request.n))
             # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
             budget = self.max_new_tokens if request.max_tokens is None else \
@@ -217,17 +243,23 @@ class BtgenBot2Generator(Generator):
             temperature = float(request.temperature)
             if k > 1 and temperature <= 0:
                 temperature = self.sample_temperature
-            def decode(count: int, temp: float):
+            from ..model.cover import required_leaves
+
+            require = required_leaves(request.actions) if self.cover and grammar is not None and not repair else ()
+
+            def decode(count: int, temp: float, prefix: str = ""):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
                                       dataflow=self.dataflow, speculate=self.speculate, repeats=self.repeats,
-                                      tree_id="Repair" if repair else "MainTree", child_rules=rules)
+                                      tree_id="Repair" if repair else "MainTree", child_rules=rules,
+                                      require=require, prefix=prefix)
 
             stats = decode(k, temperature)
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
+            wrapped = self._wrap_uncovered(stats, decode, require, temperature) if require else []
         from .trim import trim_after_coverage
 
         candidates = []
@@ -256,11 +288,42 @@ class BtgenBot2Generator(Generator):
             self.model_info["rerank"] = reranked
         if any(trimmed):
             self.model_info["trimmed"] = trimmed
+        if wrapped:
+            self.model_info["wrapped"] = wrapped
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
         answered = {key: self.model_info.get(key) for key in ("base", "adapter", "dtype")}
         return GenerationResult(candidates, time.perf_counter() - started, error, model=answered)
+
+    @staticmethod
+    def _wrap_uncovered(stats, decode, require, temperature: float) -> list[int]:
+        """Give each finished sample whose top node is not a sequence and leaves out one of
+        ``require`` a second go inside a new top ``<Sequence>`` (:func:`~toolkit.model.cover.wrapped_prefix`);
+        the longer answer replaces it when it leaves out fewer. ``stats.samples`` is updated in
+        place, with the time of both decodes; the indices replaced are returned."""
+        from dataclasses import replace
+
+        from ..model.cover import unused, wrapped_prefix
+
+        replaced = []
+        for i, sample in enumerate(stats.samples):
+            missing = unused(sample.text, require) if sample.finished and not sample.closed else []
+            prefix = wrapped_prefix(sample.text) if missing else None
+            if prefix is None or stats.timed_out:
+                continue
+            try:
+                more = decode(1, temperature, prefix)
+            except ValueError:  # the grammar's depth or indentation limit: keep the first answer
+                continue
+            again = more.samples[0]
+            if more.timed_out or not again.finished or len(unused(again.text, require)) >= len(missing):
+                continue
+            stats.samples[i] = replace(again, seconds=sample.seconds + again.seconds,
+                                       steps=sample.steps + again.steps)
+            stats.seconds += more.seconds
+            replaced.append(i)
+        return replaced
 
     def _rerank(self, first, decode, request: GenerationRequest, decoder, prompt_ids):
         """``first`` (the request's own, greedy candidate) against ``rerank - 1`` samples, ranked by

@@ -23,7 +23,12 @@ one forward pass over the tokens added since the last one (the KV cache holds th
   With ``dataflow`` (the default for main trees) :class:`~toolkit.model.dataflow.PointerGuard`
   then narrows the mask inside an input port's value to pointers to keys written earlier, and
   with ``repeats`` :class:`~toolkit.model.repeats.RepeatGuard` refuses a world value that would
-  make a leaf repeat its previous sibling in a sequence or name one value in two ports;
+  make a leaf repeat its previous sibling in a sequence or name one value in two ports. With
+  ``require`` (the offered actions) :class:`~toolkit.model.cover.CoverGuard` looks at the chosen
+  token: one that would close the top sequence while a required action has no element is
+  replaced by the opening of that action's tag (the model's best-scored opener toward it, and
+  the rest of the name, fed as forced tokens). ``prefix`` starts every row from text already
+  written (the cover guard's reopened tree);
 * unconstrained: plain sampling, stopping at the end-of-sequence token or after ``</root>``.
 
 Closing guarantee: when a sample reaches ``max_new_tokens - reserve`` tokens, tokens that open a
@@ -36,10 +41,12 @@ marked ``closed``.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from .dataflow import PointerGuard, port_signatures
 from .drafts import lookup_draft
+from .cover import CoverGuard
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 from .repeats import RepeatGuard, port_values
 
@@ -97,20 +104,23 @@ class Decoder:
         self._has_gt = gt.tolist()
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
         self.repeat_guard = RepeatGuard(self.pointer_guard.index)
+        self.cover_guard = CoverGuard(self.pointer_guard.index)
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
 
     # ------------------------------------------------------------------ grammar
-    def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True):
+    def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True,
+                 without: frozenset = frozenset()):
         """The compiled grammar for ``actions`` (cached by its EBNF text); ``child_rules`` as in
         :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None);
-        ``names``: nodes may carry a ``name`` attribute."""
+        ``names``: nodes may carry a ``name`` attribute; ``without`` as in :func:`compile_ebnf`."""
         import xgrammar as xgr
 
         if child_rules is None:
             child_rules = child_rules_for(actions)
-        ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules, names=names)
+        ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules, names=names,
+                            without=frozenset(without))
         found = self._grammars.get(ebnf)
         if found is None:
             if self._compiler is None:
@@ -137,13 +147,17 @@ class Decoder:
                temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
                deadline: float | None = None, tree_id: str = "MainTree",
                child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0,
-               repeats: bool = True) -> DecodeStats:
+               repeats: bool = True, require: Sequence[str] = (), prefix: str = "") -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
         ``repeats``: no leaf repeats its previous sibling in a sequence, no node names one world
         value in two ports (:mod:`toolkit.model.repeats`; constrained decoding only).
         ``speculate``: up to this many draft tokens per forward pass (from :attr:`drafts`, else
         prompt lookup; used for one constrained greedy sample with jump-forward, ignored otherwise).
+        ``require``: names of leaves the top sequence may not close without (:mod:`toolkit.model.cover`;
+        constrained decoding only, lifted inside the closing reserve).
+        ``prefix``: answer text already written (from the document's start, as a sample's ``text``)
+        that every row goes on from; it must be a start the grammar accepts (constrained only).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -173,6 +187,8 @@ class Decoder:
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
         guards = (ports, port_values(actions) if grammar is not None and repeats else None)
+        require = tuple(require) if grammar is not None else ()
+        limit = max_new_tokens - self.reserve
 
         first = list(prompt_ids)
         if jump:  # the document frame is forced (the same for every row): prefill it with the prompt
@@ -183,6 +199,15 @@ class Decoder:
                 rows[i].extend(head)
                 forced[i] += len(head)
             first += head
+        if prefix:
+            written = self._written_prefix(prefix, rows[0], matchers)
+            for i in range(k):
+                if i:
+                    for token in written:
+                        matchers[i].accept_token(token)
+                rows[i].extend(written)
+                forced[i] += len(written)
+            first += written
         ragged = jump and k > 1   # rows may feed different numbers of tokens in one pass
         attention = torch.ones(k, len(first), dtype=torch.long) if ragged else None
         with torch.inference_mode():
@@ -219,6 +244,15 @@ class Decoder:
                     chosen = torch.multinomial(probs, 1, generator=rng).squeeze(1).tolist()
                 else:
                     chosen = torch.argmax(logits, dim=-1).tolist()
+                covering = [None] * k   # the rest of a missing leaf's tag, for a row the cover guard redirected
+                for i in range(k if require else 0):
+                    if not done[i] and len(rows[i]) < limit and chosen[i] in self.cover_guard.closers:
+                        redirect = self.cover_guard.redirect(self.tokenizer.decode(rows[i], skip_special_tokens=True),
+                                                             require)
+                        if redirect is not None and chosen[i] in redirect.closing:
+                            found = self.cover_guard.instead(redirect, logits[i])
+                            if found is not None:
+                                chosen[i], covering[i] = found
                 feed: list[list[int]] = []
                 for i in range(k):
                     if done[i]:
@@ -230,6 +264,11 @@ class Decoder:
                     if grammar is not None:
                         matchers[i].accept_token(token)
                         rows[i].append(token)
+                        if covering[i]:
+                            rest = self._accepted(covering[i], matchers[i])
+                            rows[i].extend(rest)
+                            forced[i] += len(rest)
+                            new += rest
                         if matchers[i].is_completed() or matchers[i].is_terminated():
                             done[i] = finished[i] = True
                         elif jump:
@@ -261,9 +300,8 @@ class Decoder:
                 if all(done):
                     break
                 draft = None
-                limit = max_new_tokens - self.reserve
                 if draft_size and len(rows[0]) + draft_size < limit:
-                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit)
+                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit, require)
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
                 # every row feeds its token and the tokens it forces (k == 1: and a draft)
@@ -347,12 +385,15 @@ class Decoder:
         return out, attention
 
     # ------------------------------------------------------------------ speculation
-    def _draft(self, matcher, row: list[int], prompt_ids: list[int], guards, size: int, limit: int) -> "_Draft":
+    def _draft(self, matcher, row: list[int], prompt_ids: list[int], guards, size: int, limit: int,
+               require: Sequence[str] = ()) -> "_Draft":
         """Walk ``matcher`` (and ``row``) through a draft of ``size`` tokens as far as the grammar allows.
 
         Each draft token is followed by the tokens the grammar then forces; the walk stops there,
         at the closing reserve (``limit`` tokens) and at the end of the document. For each draft
-        token the mask and value rule in force before it are kept, for :meth:`_verify`."""
+        token the mask and value rule in force before it are kept, for :meth:`_verify`. A draft stops
+        before a token the cover guard would redirect: the plain step after it does that (so a kept
+        draft token is never one the guard would have turned into another)."""
         draft = _Draft()
         propose = self.drafts.propose if self.drafts is not None else lookup_draft
         for token in propose(prompt_ids + row, size):
@@ -366,6 +407,10 @@ class Decoder:
             rule = self._value_rule(row, guards) if any(guards) else None
             if rule is not None and rule[1] and (token in rule[1]) != (rule[0] == "only"):
                 break  # a guard would refuse it
+            redirect = self.cover_guard.redirect(self.tokenizer.decode(row, skip_special_tokens=True), require) \
+                if require and token in self.cover_guard.closers else None
+            if redirect is not None and token in redirect.closing:
+                break  # the cover guard would write another child instead
             matcher.accept_token(token)
             draft.checks.append((len(draft.tokens), mask, rule))
             draft.tokens.append(token)
@@ -417,6 +462,33 @@ class Decoder:
             if more is not None:
                 rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
         return rule
+
+    def _accepted(self, text: str, matcher) -> list[int]:
+        """The tokens of ``text``, accepted by ``matcher`` one by one as far as it allows."""
+        tokens = []
+        for token in self.tokenizer(text, add_special_tokens=False)["input_ids"]:
+            if not matcher.accept_token(token):
+                break
+            tokens.append(token)
+        return tokens
+
+    def _written_prefix(self, prefix: str, head: list[int], matchers) -> list[int]:
+        """The tokens of ``prefix`` after the frame already in ``head``, accepted by ``matchers[0]``
+        (and the tokens the grammar forces after them); ValueError when the grammar refuses it."""
+        if matchers is None:
+            raise ValueError("a prefix needs constrained decoding")
+        before = self.tokenizer.decode(head, skip_special_tokens=True)
+        if not prefix.startswith(before):
+            raise ValueError("the prefix does not start with the document frame")
+        tokens = self.tokenizer(prefix[len(before):], add_special_tokens=False)["input_ids"] \
+            if len(prefix) > len(before) else []
+        for token in tokens:
+            if not matchers[0].accept_token(token):
+                raise ValueError(f"the grammar refuses the prefix at {self.tokenizer.decode([token])!r}")
+        extra = list(matchers[0].find_jump_forward_tokens())
+        for token in extra:
+            matchers[0].accept_token(token)
+        return list(tokens) + extra
 
     def _apply_value_rule(self, logits, i: int, rule) -> None:
         """Narrow row ``i``'s logits as ``rule`` says, unless that leaves no token."""

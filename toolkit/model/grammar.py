@@ -145,9 +145,10 @@ def _default_rule(kind: str, limits: GrammarLimits) -> tuple[int, int]:
 
 
 def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = None,
-                 child_rules: dict | None = None, names: bool = True) -> str:
+                 child_rules: dict | None = None, names: bool = True, without: frozenset = frozenset()) -> str:
     """The EBNF text (xgrammar's dialect) for a request's ``actions`` (:class:`ActionSpec` list);
-    ``names``: nodes may carry a ``name`` attribute."""
+    ``names``: nodes may carry a ``name`` attribute; ``without``: built-in controls and decorators
+    not to offer (a repair of a leaf whose retries ran out gets no ``RetryUntilSuccessful``)."""
     limits = limits or GrammarLimits()
     child_rules = child_rules or {}
     b = _Builder(limits, names)
@@ -182,7 +183,7 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
         else:
             leaves.append(b.add(f"leaf_{len(leaves)}", f'{_lit("<" + action.name)} {attrs} "/>"'))
     for name, low, high in CONTROLS:
-        if name in seen:
+        if name in seen or name in without:
             continue
         attrs = b.name
         if name == "Parallel":
@@ -191,7 +192,7 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
                      + b.name)
         parents.append((name, attrs, low, high or limits.max_children))
     for name, ports in DECORATORS.items():
-        if name in seen:
+        if name in seen or name in without:
             continue
         attrs = " ".join(f'" {p}=\\"" {t}_value "\\""' for p, t in ports)
         parents.append((name, (attrs + " " + b.name).strip(), 1, 1))
