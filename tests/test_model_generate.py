@@ -108,13 +108,14 @@ def test_constrained_batch_of_two_validates(generator):
     assert info["constrained"] is True
 
 
-def test_a_batch_jumps_forward_row_by_row_with_the_logits_of_a_lone_row(generator):
+def test_a_batch_jumps_forward_row_by_row_with_the_logits_of_a_lone_row(generator, monkeypatch):
     """k samples jump forward each as far as its own grammar allows; a row that feeds fewer tokens
     is padded and masked. Every real token a row was fed must get the logits it gets when that
     row's text is run alone, and the forced tokens must save passes."""
     import torch
 
     loaded, decoder = generator.decoder()
+    monkeypatch.setattr(decoder, "_heads", {})   # the first pass is then the whole prompt
     request = request_for_task(load_task("nav-medium-02"))
     prompt = decoder.encode_chat(model_prompt(request, loaded.instruction))
     grammar = decoder.compiled(request.actions)
@@ -379,3 +380,32 @@ def test_drafts_keep_the_greedy_answer_under_the_cover_guard(generator):
                                      speculate=size, require=require).samples[0] for size in (0, 8))
     assert drafted.text == plain.text
     assert "<OpenGripper" in plain.text
+
+
+def test_a_shared_prompt_head_is_prefilled_once_and_changes_no_answer(generator):
+    """The instruction's KV cache is computed once per kind of request and copied into each prefill;
+    the answer is the one a whole-prompt prefill gives, and the logits agree closely."""
+    import torch
+
+    from toolkit.generators.btgenbot2 import prompt_head
+
+    loaded, decoder = generator.decoder()
+    request = request_for_task(load_task("nav-medium-02"))
+    ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    head = prompt_head(decoder, loaded.instruction, request)
+    assert len(head) >= 16 and ids[:len(head)] == head
+    assert prompt_head(decoder, loaded.instruction, request_for_task(load_task("manip-easy-01"))) == head
+    grammar = decoder.compiled(request.actions)
+    saved = dict(decoder._heads)
+    try:
+        decoder._heads.clear()
+        whole = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=96).samples[0]
+        full_logits = decoder._prefill(ids).logits
+        decoder.share_head(head)
+        assert tuple(head) in decoder._heads
+        split = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=96).samples[0]
+        assert torch.allclose(decoder._prefill(ids).logits, full_logits, atol=1e-3)
+    finally:
+        decoder._heads.clear()
+        decoder._heads.update(saved)
+    assert split.text == whole.text

@@ -146,6 +146,31 @@ def model_prompt(request: GenerationRequest, instruction: str | None) -> str:
     return text
 
 
+def prompt_head(decoder, instruction: str | None, request: GenerationRequest) -> list[int]:
+    """The token ids every prompt of ``request``'s kind starts with (zero-shot, with a worked example,
+    or repair; ``instruction`` as in :func:`model_prompt`): the common start of two probe prompts of
+    that kind, less two tokens, so the tokenizer's merges at its end cannot differ in a real prompt.
+    The decoder keeps its KV cache (:meth:`~toolkit.model.decode.Decoder.share_head`)."""
+    key = (instruction, request.kind, bool(request.examples))
+    heads = _HEADS.setdefault(id(decoder), {})
+    if key not in heads:
+        probes = []
+        for word in ("alpha", "omega"):
+            probe = GenerationRequest(kind=request.kind, description=f"{word} probe", tree=f"<{word}/>",
+                                      failure={"reason": word},
+                                      examples=[{"input": word, "output": f"<{word}/>"}] if request.examples else [])
+            probes.append(decoder.encode_chat(model_prompt(probe, instruction)))
+        common = 0
+        while common < min(map(len, probes)) and probes[0][common] == probes[1][common]:
+            common += 1
+        heads[key] = probes[0][:max(0, common - 2)]
+    return heads[key]
+
+
+#: prompt heads by decoder (its ``id``) and (instruction, kind, with an example)
+_HEADS: dict[int, dict[tuple, list[int]]] = {}
+
+
 class BtgenBot2Generator(Generator):
     name = "btgenbot2"
 
@@ -224,6 +249,7 @@ class BtgenBot2Generator(Generator):
                 from .corpus import shot_corpus
 
                 decoder.drafts = drafts_for_corpus(shot_corpus(), decoder.tokenizer)
+            decoder.share_head(prompt_head(decoder, loaded.instruction, request))
             prompt_ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
             from ..model.grammar import child_rules_for
 

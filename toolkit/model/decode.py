@@ -1,8 +1,10 @@
 """The decoding loop: KV cache, grammar masks, jump-forward over forced tokens, k samples per batch.
 
 :class:`Decoder` owns a loaded model (:class:`~toolkit.model.load.LoadedModel`), the xgrammar
-tokenizer description and a cache of compiled grammars (one per action list). Each step runs
-one forward pass over the tokens added since the last one (the KV cache holds the rest):
+tokenizer description, a cache of compiled grammars (one per action list) and the KV caches of
+registered prompt heads (:meth:`Decoder.share_head`: a prompt that starts with one is prefilled
+from a copy of it). Each step runs one forward pass over the tokens added since the last one
+(the KV cache holds the rest):
 
 * constrained: before choosing a token, xgrammar fills a bitmask of the tokens the grammar
   allows and the disallowed logits become -inf; after it, the tokens the grammar forces
@@ -75,6 +77,10 @@ class DecodeStats:
     samples: list[Sample] = field(default_factory=list)
 
 
+#: the shortest prompt head :meth:`Decoder.share_head` keeps a KV cache for
+MIN_HEAD = 16
+
+
 class Decoder:
     """Grammar-constrained (or free) sampling from one loaded model."""
 
@@ -108,6 +114,8 @@ class Decoder:
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
+        #: registered prompt heads (token ids) -> their KV cache (:meth:`share_head`)
+        self._heads: dict[tuple[int, ...], object] = {}
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True,
@@ -141,6 +149,33 @@ class Decoder:
         else:
             ids = self.tokenizer(prompt, add_special_tokens=True)["input_ids"]
         return list(ids)
+
+    def share_head(self, ids: Sequence[int]) -> None:
+        """Register ``ids`` as a prompt head: its KV cache is computed once, here, and every later
+        prompt that starts with it is prefilled from a copy of that cache plus its own rest. The
+        instruction and the chat template's opening are the same in every request of one kind
+        (about a quarter of a zero-shot prompt). Registered before any prompt uses it, a head makes
+        every such prompt's prefill the same two chunks, whatever was decoded before; shorter than
+        :data:`MIN_HEAD` tokens it is not worth a copy and is ignored."""
+        import torch
+
+        key = tuple(int(i) for i in ids)
+        if len(key) < MIN_HEAD or key in self._heads:
+            return
+        with torch.inference_mode():
+            self._heads[key] = self.model(input_ids=torch.tensor([list(key)]), use_cache=True, logits_to_keep=1).cache
+
+    def _prefill(self, ids: list[int]):
+        """The forward pass over a prompt: from the longest registered head it starts with, if any."""
+        import copy
+
+        import torch
+
+        head = max((h for h in self._heads if len(h) < len(ids) and tuple(ids[:len(h)]) == h), key=len, default=None)
+        if head is None:
+            return self.model(input_ids=torch.tensor([ids]), use_cache=True, logits_to_keep=1)
+        return self.model(input_ids=torch.tensor([ids[len(head):]]), cache=copy.deepcopy(self._heads[head]),
+                          use_cache=True, logits_to_keep=1)
 
     # ------------------------------------------------------------------ decoding
     def sample(self, prompt_ids: list[int], k: int = 1, grammar=None, actions=(), max_new_tokens: int = 512,
@@ -212,7 +247,7 @@ class Decoder:
         attention = torch.ones(k, len(first), dtype=torch.long) if ragged else None
         with torch.inference_mode():
             t0 = time.perf_counter()
-            out = self.model(input_ids=torch.tensor([first]), use_cache=True, logits_to_keep=1)
+            out = self._prefill(first)
             past = out.cache
             logits = out.logits[:, -1, :].float()
             if k > 1:
