@@ -80,6 +80,8 @@ def test_request_json_has_the_design_contract_fields(requests):
     assert data["examples"] == [] and (data["n"], data["seed"], data["temperature"]) == (1, 0, 0.0)
     assert data["prompt"] == render_prompt(requests[("nav-medium-01", 0)])
     assert "failure" not in data and "tree" not in data
+    assert data["actions_needed"] is True          # a task's actions are what it needs, not a menu
+    assert "actions_needed" not in nav_request().to_json()
     json.dumps(data)  # plain JSON all the way down
 
 

@@ -343,9 +343,14 @@ def test_the_top_sequence_waits_for_the_action_it_left_out(model_dir):
     request = request_for_task(task, time_budget_s=BUDGET)
     loose = get_generator("btgenbot2", cover="false", max_new_tokens="160").generate(request).candidates[0].text
     assert unused(loose, ["OpenGripper"]) == ["OpenGripper"], loose   # what the shipped adapter does here
-    text = get_generator("btgenbot2", max_new_tokens="160").generate(request).candidates[0].text
+    covering = get_generator("btgenbot2", max_new_tokens="160")
+    text = covering.generate(request).candidates[0].text
     assert unused(text, ["Pick", "MoveArmTo", "OpenGripper"]) == []
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+    # a list that is a menu (a whole palette, distractors) is not a list of steps: no guard
+    from dataclasses import replace
+
+    assert covering.generate(replace(request, actions_needed=False)).candidates[0].text == loose
 
 
 def test_a_guard_top_that_leaves_the_trip_out_goes_on_inside_a_sequence(model_dir):

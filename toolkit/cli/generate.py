@@ -118,9 +118,11 @@ def description_request(args):
         from ..generators.corpus import nearest_examples
 
         examples = nearest_examples(args.description, actions, palette=palette, k=args.shots)
+    # --actions names the task's primitives; without it the whole palette is a menu (no cover guard)
     request = GenerationRequest(kind="generate", task_id="description", description=args.description,
                                 actions=actions, examples=examples, n=args.n, seed=args.seed,
-                                temperature=args.temperature, time_budget_s=args.time_budget)
+                                temperature=args.temperature, time_budget_s=args.time_budget,
+                                actions_needed=bool(args.actions))
     request.prompt = render_prompt(request)
     return request, palette
 

@@ -21,7 +21,10 @@ document whose main tree (``Repair``) holds the replacement for the failing
 node. A generate request may carry ``"feedback"`` (``{"tree": the rejected
 answer, "errors": [the validator's messages]}``) when the suite's
 inference-time loop asks again after a rejected answer; the answer is then a
-whole corrected tree. The benchmark's
+whole corrected tree. ``"actions_needed": true`` says the action list names the primitives the
+task needs (a benchmark task's ``actions``, ``btgen generate --actions``), not a menu to choose
+from (a whole palette, or a list with distractors); a generator may then expect every action of
+it to have a step (``btgenbot2``'s ``cover``). The benchmark's
 reference tree is never part of a request: :func:`request_for_task` never reads
 it except to make sure no worked example repeats it.
 
@@ -118,6 +121,8 @@ class GenerationRequest:
     tree: str | None = None
     #: a cap on the answer's length in tokens (an OpenAI ``max_tokens``); None: the generator's own budget
     max_tokens: int | None = None
+    #: the action list names what the task needs, each with a step (not a menu; see the module docstring)
+    actions_needed: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -137,6 +142,8 @@ class GenerationRequest:
             data["feedback"] = self.feedback
         if self.max_tokens is not None:
             data["max_tokens"] = self.max_tokens
+        if self.actions_needed:
+            data["actions_needed"] = True
         if self.kind == "repair" or self.failure is not None or self.tree is not None:
             data["failure"] = self.failure
             data["tree"] = self.tree
@@ -159,7 +166,8 @@ class GenerationRequest:
                    time_budget_s=float(data.get("time_budget_s", 60.0)),
                    prompt=data.get("prompt"), failure=data.get("failure"), tree=data.get("tree"),
                    feedback=data.get("feedback"),
-                   max_tokens=int(data["max_tokens"]) if data.get("max_tokens") is not None else None)
+                   max_tokens=int(data["max_tokens"]) if data.get("max_tokens") is not None else None,
+                   actions_needed=bool(data.get("actions_needed", False)))
 
     @property
     def action_names(self) -> list[str]:
@@ -319,6 +327,6 @@ def request_for_task(task, shots: int = 0, examples: Sequence[Mapping[str, str]]
                 break
     request = GenerationRequest(kind="generate", task_id=task.id, description=task.description, actions=actions,
                                 examples=chosen, n=n, seed=seed, temperature=temperature,
-                                time_budget_s=float(time_budget_s), sample=sample)
+                                time_budget_s=float(time_budget_s), sample=sample, actions_needed=True)
     request.prompt = render_prompt(request)
     return request

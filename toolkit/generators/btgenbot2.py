@@ -51,10 +51,12 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
                   description asks for repetition); ``model_info["trimmed"]`` lists them
-``cover``         ``true`` (default): a new tree's top sequence may not close while an action or
-                  condition of the request's list is unused; a finished tree whose top node is
-                  not a sequence and leaves one out is put into a new ``<Sequence>`` and goes on
-                  from there (:mod:`toolkit.model.cover`); ``model_info["wrapped"]`` says which
+``cover``         ``true`` (default): when the request's action list names what the task needs
+                  (``actions_needed``: benchmark tasks, ``btgen generate --actions``), a new
+                  tree's top sequence may not close while one of its actions is unused; a
+                  finished tree whose top node is not a sequence and leaves one out is put into
+                  a new ``<Sequence>`` and goes on from there (:mod:`toolkit.model.cover`);
+                  ``model_info["wrapped"]`` says which
 ``retry_once``    ``true`` (default): a repair of a leaf that fails inside a ``RetryUntilSuccessful``
                   (its attempts ran out) is not offered ``RetryUntilSuccessful`` again
                   (:func:`spent_retries`): another retry of the same step nests retries
@@ -271,7 +273,8 @@ class BtgenBot2Generator(Generator):
                 temperature = self.sample_temperature
             from ..model.cover import required_leaves
 
-            require = required_leaves(request.actions) if self.cover and grammar is not None and not repair else ()
+            require = required_leaves(request.actions) \
+                if self.cover and request.actions_needed and grammar is not None and not repair else ()
 
             def decode(count: int, temp: float, prefix: str = ""):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,

@@ -1,7 +1,8 @@
 """The cover guard: a new tree's top sequence may not close while an offered action is still unused.
 
-A request lists the robot's primitives for the task, and the task's trees use them: of the 52
-benchmark tasks, 51 reference trees use every action and condition their list offers. The small
+A request whose action list names what the task needs (``actions_needed``: a benchmark task,
+``btgen generate --actions``; not a whole palette or a list with distractors) gets trees that use
+them: of the 52 benchmark tasks, 51 reference trees use every action and condition their list offers. The small
 model often stops early instead: ``Pick`` and ``MoveArmTo`` for "carry it over the bin and just
 let go", with the ``OpenGripper`` of the list never written; the battery check of "check the
 battery, then drive to packing" with no drive after it.
