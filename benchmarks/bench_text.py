@@ -35,7 +35,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from bench_model import p90  # noqa: E402  (the benchmark beside this one)
-from toolkit.generators.btgenbot2 import model_prompt, shared_decoder  # noqa: E402
+from toolkit.generators.btgenbot2 import model_prompt, prompt_head, shared_decoder  # noqa: E402
 from toolkit.generators.corpus import shot_corpus  # noqa: E402
 from toolkit.generators.coverage import grounded_actions  # noqa: E402
 from toolkit.model.drafts import drafts_for_corpus  # noqa: E402
@@ -69,6 +69,7 @@ def main(argv=None) -> int:
     lines = []
     for number, record in enumerate(records, 1):
         request = request_from_prompt(prompt_text(record))
+        decoder.share_head(prompt_head(decoder, loaded.instruction, request))   # as btgenbot2 does, every mode
         ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
         grounded = request.actions if args.no_ground else grounded_actions(request.description, request.actions)
         for mode in modes:
