@@ -1,11 +1,11 @@
 """The cover guard: a new tree's top sequence may not close while an offered action is still unused.
 
 A request whose action list names what the task needs (``actions_needed``: a benchmark task,
-``btgen generate --actions``; not a whole palette or a list with distractors) gets trees that use
-them: of the 52 benchmark tasks, 51 reference trees use every action and condition their list offers. The small
-model often stops early instead: ``Pick`` and ``MoveArmTo`` for "carry it over the bin and just
-let go", with the ``OpenGripper`` of the list never written; the battery check of "check the
-battery, then drive to packing" with no drive after it.
+``btgen generate --actions``; not a whole palette or a list with distractors) wants a tree that
+uses every one: of the 52 benchmark tasks, 51 reference trees use every action and condition of
+their list. The small model often stops early instead: ``Pick`` and ``MoveArmTo`` for "carry it
+over the bin and just let go", with the ``OpenGripper`` of the list never written; the battery
+check of "check the battery, then drive to packing" with no drive after it.
 
 So when the model's next token would close the top node, that node is a sequence
 (:data:`~toolkit.model.repeats.SEQUENCES`), and an offered action (:data:`REQUIRED_KINDS`) still
@@ -62,8 +62,8 @@ def unused(text: str, names: Sequence[str]) -> list[str]:
 
 @dataclass(frozen=True)
 class Redirect:
-    """Where the top sequence stands with leaves still unused: the tokens that would close it now,
-    and the tokens that open one of the ``missing`` leaves instead, each with the tag text it writes."""
+    """Where the top sequence stands with actions still unused: the tokens that would close it now,
+    and the tokens that open one of the ``missing`` actions instead, each with the tag text it writes."""
 
     closing: frozenset
     openers: tuple
@@ -71,7 +71,7 @@ class Redirect:
 
 
 class CoverGuard:
-    """Steers the top sequence away from closing while offered leaves are unused."""
+    """Steers the top sequence away from closing while offered actions are unused."""
 
     def __init__(self, tokens: TokenIndex | list[str]):
         index = tokens if isinstance(tokens, TokenIndex) else TokenIndex(tokens)
