@@ -609,3 +609,18 @@ def test_rebind_keeps_child_count_rules():
     assert "<AlwaysSuccess/>" in out and "Dance" not in out
     palette = find_palette("mobile_base").bind({"location": ["dock", "packing"], "door": ["door_a"]})
     assert validate_text(out, palette).valid
+
+
+def test_btgen_generate_says_whether_its_actions_are_needed():
+    """``--actions`` names what the task needs; without it the whole palette is a menu."""
+    import argparse
+
+    from toolkit.cli.generate import description_request, register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers(dest="command"))
+    base = ["generate", "Drive to the packing station", "--palette", "mobile_base", "--world", "warehouse"]
+    named, _ = description_request(parser.parse_args(base + ["--actions", "MoveTo"]))
+    menu, _ = description_request(parser.parse_args(base))
+    assert named.actions_needed and named.action_names == ["MoveTo"]
+    assert not menu.actions_needed and len(menu.actions) > 1

@@ -47,8 +47,9 @@ def register(subparsers) -> None:
                         help="generator spec (default btgenbot2 with a DESCRIPTION; required with --task)")
     parser.add_argument("--task", "-t", metavar="TASK.yaml", help="task spec (file or shipped id)")
     parser.add_argument("--palette", "-p", metavar="P", help="palette for a DESCRIPTION (file or shipped name)")
-    parser.add_argument("--actions", metavar="A,B", help="offered actions for a DESCRIPTION (default: every "
-                                                         "action and condition of the palette)")
+    parser.add_argument("--actions", metavar="A,B", help="the actions the task needs, each to get a step "
+                                                         "(default: every action and condition of the palette, "
+                                                         "offered as a menu)")
     parser.add_argument("--world", metavar="WORLD", help="world whose names bind the palette's world-bound ports")
     parser.add_argument("--er", action="store_true",
                         help="error recovery: send an invalid answer back with its diagnostics (at most twice)")
