@@ -154,7 +154,7 @@ def prompt_head(decoder, instruction: str | None, request: GenerationRequest) ->
     that kind, less two tokens, so the tokenizer's merges at its end cannot differ in a real prompt.
     The decoder keeps its KV cache (:meth:`~toolkit.model.decode.Decoder.share_head`)."""
     key = (instruction, request.kind, bool(request.examples))
-    heads = _HEADS.setdefault(id(decoder), {})
+    heads = decoder.head_ids
     if key not in heads:
         probes = []
         for word in ("alpha", "omega"):
@@ -167,10 +167,6 @@ def prompt_head(decoder, instruction: str | None, request: GenerationRequest) ->
             common += 1
         heads[key] = probes[0][:max(0, common - 2)]
     return heads[key]
-
-
-#: prompt heads by decoder (its ``id``) and (instruction, kind, with an example)
-_HEADS: dict[int, dict[tuple, list[int]]] = {}
 
 
 class BtgenBot2Generator(Generator):

@@ -135,13 +135,14 @@ def _leads(so_far: str, name: str) -> bool:
     return so_far.startswith(name) and not (so_far[len(name)].isalnum() or so_far[len(name)] == "_")
 
 
-_TOP = re.compile(r'(<BehaviorTree\b[^>]*>)([ \t]*\n?)([ \t]*)')
+#: the main tree's opening tag, the line break and indentation after it, and the top node's tag
+_TOP = re.compile(r'(<BehaviorTree\b[^>]*>)(\s*?\n?)([ \t]*)<([A-Za-z_][A-Za-z0-9_]*)')
 
 
 def top_name(text: str) -> str | None:
     """The tag of the main tree's top node in a document ``text``, or None."""
-    found = re.search(r"<BehaviorTree\b[^>]*>\s*<([A-Za-z_][A-Za-z0-9_]*)", text)
-    return found.group(1) if found else None
+    found = _TOP.search(text)
+    return found.group(4) if found else None
 
 
 def wrapped_prefix(text: str) -> str | None:
@@ -150,13 +151,12 @@ def wrapped_prefix(text: str) -> str | None:
     None when the top node is a sequence already or the document has no main tree."""
     head = _TOP.search(text)
     end = text.rfind("</BehaviorTree>")
-    name = top_name(text)
-    if head is None or end < head.end() or name is None or name in SEQUENCES:
+    if head is None or end < head.end() or head.group(4) in SEQUENCES:
         return None
     indent = head.group(3)
     step = "  "
-    body = text[head.end():end].rstrip(" \t\n")
+    body = text[head.start(4) - 1:end].rstrip(" \t\n")
     lines = body.split("\n")
     shifted = [lines[0]] + [step + line if line.strip() else line for line in lines[1:]]
-    return (text[:head.end()] + "<Sequence>\n" + indent + step + "\n".join(shifted)
+    return (text[:head.start(4) - 1] + "<Sequence>\n" + indent + step + "\n".join(shifted)
             + "\n" + indent + step)

@@ -116,6 +116,8 @@ class Decoder:
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
         #: registered prompt heads (token ids) -> their KV cache (:meth:`share_head`)
         self._heads: dict[tuple[int, ...], object] = {}
+        #: the heads a caller worked out for its kinds of prompt, by the caller's key (its cache)
+        self.head_ids: dict[tuple, list[int]] = {}
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True,
@@ -281,13 +283,11 @@ class Decoder:
                     chosen = torch.argmax(logits, dim=-1).tolist()
                 covering = [None] * k   # the rest of a missing leaf's tag, for a row the cover guard redirected
                 for i in range(k if require else 0):
-                    if not done[i] and len(rows[i]) < limit and chosen[i] in self.cover_guard.closers:
-                        redirect = self.cover_guard.redirect(self.tokenizer.decode(rows[i], skip_special_tokens=True),
-                                                             require)
-                        if redirect is not None and chosen[i] in redirect.closing:
-                            found = self.cover_guard.instead(redirect, logits[i])
-                            if found is not None:
-                                chosen[i], covering[i] = found
+                    redirect = self._redirect(rows[i], chosen[i], require) \
+                        if not done[i] and len(rows[i]) < limit else None
+                    found = self.cover_guard.instead(redirect, logits[i]) if redirect is not None else None
+                    if found is not None:
+                        chosen[i], covering[i] = found
                 feed: list[list[int]] = []
                 for i in range(k):
                     if done[i]:
@@ -442,9 +442,7 @@ class Decoder:
             rule = self._value_rule(row, guards) if any(guards) else None
             if rule is not None and rule[1] and (token in rule[1]) != (rule[0] == "only"):
                 break  # a guard would refuse it
-            redirect = self.cover_guard.redirect(self.tokenizer.decode(row, skip_special_tokens=True), require) \
-                if require and token in self.cover_guard.closers else None
-            if redirect is not None and token in redirect.closing:
+            if self._redirect(row, token, require) is not None:
                 break  # the cover guard would write another child instead
             matcher.accept_token(token)
             draft.checks.append((len(draft.tokens), mask, rule))
@@ -498,11 +496,23 @@ class Decoder:
                 rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
         return rule
 
-    def _accepted(self, text: str, matcher) -> list[int]:
-        """The tokens of ``text``, accepted by ``matcher`` one by one as far as it allows."""
+    def _redirect(self, row: list[int], token: int, require: Sequence[str]):
+        """The cover guard's :class:`~toolkit.model.cover.Redirect` when ``token`` after ``row`` would
+        close the top sequence while one of ``require`` is unused, else None (the text is decoded
+        only for a token that can close something)."""
+        if not require or token not in self.cover_guard.closers:
+            return None
+        redirect = self.cover_guard.redirect(self.tokenizer.decode(row, skip_special_tokens=True), require)
+        return redirect if redirect is not None and token in redirect.closing else None
+
+    def _accepted(self, text: str, matcher, strict: bool = False) -> list[int]:
+        """The tokens of ``text``, accepted by ``matcher`` one by one as far as it allows; with
+        ``strict`` a token it refuses is a ValueError instead of the end."""
         tokens = []
-        for token in self.tokenizer(text, add_special_tokens=False)["input_ids"]:
+        for token in self.tokenizer(text, add_special_tokens=False)["input_ids"] if text else []:
             if not matcher.accept_token(token):
+                if strict:
+                    raise ValueError(f"the grammar refuses the prefix at {self.tokenizer.decode([token])!r}")
                 break
             tokens.append(token)
         return tokens
@@ -515,11 +525,7 @@ class Decoder:
         before = self.tokenizer.decode(head, skip_special_tokens=True)
         if not prefix.startswith(before):
             raise ValueError("the prefix does not start with the document frame")
-        tokens = self.tokenizer(prefix[len(before):], add_special_tokens=False)["input_ids"] \
-            if len(prefix) > len(before) else []
-        for token in tokens:
-            if not matchers[0].accept_token(token):
-                raise ValueError(f"the grammar refuses the prefix at {self.tokenizer.decode([token])!r}")
+        tokens = self._accepted(prefix[len(before):], matchers[0], strict=True)
         extra = list(matchers[0].find_jump_forward_tokens())
         for token in extra:
             matchers[0].accept_token(token)
