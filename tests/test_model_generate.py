@@ -414,3 +414,31 @@ def test_a_shared_prompt_head_is_prefilled_once_and_changes_no_answer(generator)
         decoder._heads.clear()
         decoder._heads.update(saved)
     assert split.text == whole.text
+
+
+def test_a_one_shot_answer_takes_the_shape_of_its_worked_example(model_dir):
+    """nav-medium-09 ("if it's there, head to packing; if it isn't, come back to the dock"): its
+    worked example is the same task said another way, an IfThenElse. The one-shot adapter still
+    writes a Fallback whose two branches both drive to packing. The copy bias (the default for a
+    request with an example) follows the example's skeleton, and drafts keep the greedy answer."""
+    from toolkit.generators.btgenbot2 import model_prompt
+    from toolkit.model.copying import skeleton
+    from toolkit.model.cover import required_leaves, top_name
+
+    task = load_task("nav-medium-09")
+    request = request_for_task(task, shots=1, time_budget_s=BUDGET)
+    assert skeleton(request.examples[0]["output"]).children[1].name == "IfThenElse"
+    habit = get_generator("btgenbot2", copy="0", max_new_tokens="160").generate(request).candidates[0].text
+    assert "<IfThenElse" not in habit and "<Fallback" in habit, habit   # what the adapter writes on its own
+    generator = get_generator("btgenbot2", max_new_tokens="160")
+    text = generator.generate(request).candidates[0].text
+    assert "<IfThenElse" in text and "<GoToDock" in text and top_name(text) == "Sequence", text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+    loaded, decoder = generator.decoder(one_shot=True)
+    ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    grammar = decoder.compiled(request.actions)
+    plain, drafted = (decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=160,
+                                     speculate=size, require=required_leaves(request.actions),
+                                     copy_from=request.examples[0]["output"], copy_weight=2.0).samples[0]
+                      for size in (0, 8))
+    assert drafted.text == plain.text and "<IfThenElse" in plain.text

@@ -61,6 +61,11 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   (its attempts ran out) is not offered ``RetryUntilSuccessful`` again
                   (:func:`spent_retries`): another retry of the same step nests retries
                   and fails the same way; the model has to write some other recovery
+``copy``          ``2`` (default): for a request with a worked example (``--shots 1``), the logit
+                  bonus for the tokens that write the element the example's tree has next where
+                  the answer stands, while the answer keeps to the example's skeleton
+                  (:mod:`toolkit.model.copying`); ``0`` turns it off. Repairs and zero-shot
+                  requests are not affected
 ``rerank``        ``1`` (default): one candidate per request. ``N`` > 1: for a request of one
                   candidate, decode the greedy one and ``N - 1`` samples (one batch, at
                   ``sample_temperature``), and answer with the one that best agrees with the
@@ -176,7 +181,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 **options):
+                 copy=2.0, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -194,6 +199,9 @@ class BtgenBot2Generator(Generator):
         self.trim = _flag("trim", trim)
         self.cover = _flag("cover", cover)
         self.retry_once = _flag("retry_once", retry_once)
+        self.copy = float(copy)
+        if self.copy < 0:
+            raise ValueError("copy must be 0 (off) or a positive logit bonus")
         self.max_new_tokens = int(max_new_tokens)
         if self.max_new_tokens < 32:
             raise ValueError("max_new_tokens must be at least 32")
@@ -272,13 +280,17 @@ class BtgenBot2Generator(Generator):
             require = required_leaves(request.actions) \
                 if self.cover and request.actions_needed and grammar is not None and not repair else ()
 
+            # a new tree leans towards its worked example's structure (the copy bias)
+            copy_from = str(request.examples[0].get("output", "")) if request.examples and not repair else ""
+
             def decode(count: int, temp: float, prefix: str = ""):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
                                       dataflow=self.dataflow, speculate=self.speculate, repeats=self.repeats,
                                       tree_id="Repair" if repair else "MainTree", child_rules=rules,
-                                      require=require, prefix=prefix)
+                                      require=require, prefix=prefix, copy_from=copy_from,
+                                      copy_weight=self.copy)
 
             stats = decode(k, temperature)
             reranked = None

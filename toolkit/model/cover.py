@@ -105,7 +105,7 @@ class CoverGuard:
         if not missing:
             return None
         closing, candidates = (self.slash, self.named) if bare else (self.closing, self.opening)
-        openers = tuple((i, so_far) for i, so_far in candidates if any(_leads(so_far, n) for n in missing))
+        openers = tuple((i, so_far) for i, so_far in candidates if any(leads_to(so_far, n) for n in missing))
         return Redirect(closing, openers, missing) if openers else None
 
     @staticmethod
@@ -120,7 +120,7 @@ class CoverGuard:
         if not torch.isfinite(picked).any():
             return None
         token, so_far = redirect.openers[int(torch.argmax(picked))]
-        name = next(n for n in redirect.missing if _leads(so_far, n))
+        name = next(n for n in redirect.missing if leads_to(so_far, n))
         return token, name[len(so_far):] if len(so_far) < len(name) else ""
 
 
@@ -128,8 +128,8 @@ class CoverGuard:
 WHITESPACE = " \n\t"
 
 
-def _leads(so_far: str, name: str) -> bool:
-    """Can a tag whose text after ``<`` is ``so_far`` be ``<name``?"""
+def leads_to(so_far: str, name: str) -> bool:
+    """Can a tag whose text after ``<`` is ``so_far`` be ``<name``? (The copy bias asks too.)"""
     if len(so_far) <= len(name):
         return name.startswith(so_far)
     return so_far.startswith(name) and not (so_far[len(name)].isalnum() or so_far[len(name)] == "_")

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 
 from .dataflow import PointerGuard, port_signatures
 from .drafts import lookup_draft
+from .copying import CopyBias, skeleton
 from .cover import CoverGuard
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 from .repeats import RepeatGuard, port_values
@@ -111,6 +112,7 @@ class Decoder:
         self.pointer_guard = PointerGuard(texts[: self.vocab_size])
         self.repeat_guard = RepeatGuard(self.pointer_guard.index)
         self.cover_guard = CoverGuard(self.pointer_guard.index)
+        self.copy_bias = CopyBias(self.cover_guard)
         #: where speculative drafts come from (:class:`~toolkit.model.drafts.NgramDrafts`); None: prompt lookup
         self.drafts = None
         self._draft_masks: list = []  # one bitmask per draft position, reused from pass to pass
@@ -184,7 +186,8 @@ class Decoder:
                temperature: float = 0.0, seed: int = 0, jump_forward: bool = True,
                deadline: float | None = None, tree_id: str = "MainTree",
                child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0,
-               repeats: bool = True, require: Sequence[str] = (), prefix: str = "") -> DecodeStats:
+               repeats: bool = True, require: Sequence[str] = (), prefix: str = "",
+               copy_from: str = "", copy_weight: float = 0.0) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
         ``repeats``: no leaf repeats its previous sibling in a sequence, no node names one world
@@ -195,6 +198,9 @@ class Decoder:
         constrained decoding only, lifted inside the closing reserve).
         ``prefix``: answer text already written (from the document's start, as a sample's ``text``)
         that every row goes on from; it must be a start the grammar accepts (constrained only).
+        ``copy_from``: a worked example's tree; with ``copy_weight`` > 0 the tokens that write the
+        element (or closing) its skeleton has next get that much added to their logits, while the
+        answer keeps to that skeleton (:mod:`toolkit.model.copying`; constrained main trees only).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -225,6 +231,8 @@ class Decoder:
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
         guards = (ports, port_values(actions) if grammar is not None and repeats else None)
         require = tuple(require) if grammar is not None else ()
+        copy = (skeleton(copy_from), float(copy_weight)) \
+            if grammar is not None and copy_from and copy_weight and tree_id != "Repair" else None
         limit = max_new_tokens - self.reserve
 
         first = list(prompt_ids)
@@ -270,6 +278,10 @@ class Decoder:
                         for i in range(k):
                             if not done[i]:
                                 self._apply_value_rule(logits, i, self._value_rule(rows[i], guards))
+                    if copy is not None:
+                        for i in range(k):
+                            if not done[i]:
+                                self._apply_copy(logits, i, self._copy_boost(rows[i], copy), copy)
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
                     if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
@@ -336,7 +348,8 @@ class Decoder:
                     break
                 draft = None
                 if draft_size and len(rows[0]) + draft_size < limit:
-                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit, require)
+                    draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit, require,
+                                        copy)
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
                 # every row feeds its token and the tokens it forces (k == 1: and a draft)
@@ -353,7 +366,7 @@ class Decoder:
                     logits = out.logits[:, -1, :].float()
                 if draft:
                     kept = self._verify(out.logits[0], draft)
-                    accepted += sum(1 for at, _, _ in draft.checks if at < kept)
+                    accepted += sum(1 for at, *_ in draft.checks if at < kept)
                     forced[0] += sum(draft.forced[:kept])
                     if kept < len(draft.tokens):  # go on from the first refused position
                         matchers[0].rollback(len(draft.tokens) - kept)
@@ -421,14 +434,15 @@ class Decoder:
 
     # ------------------------------------------------------------------ speculation
     def _draft(self, matcher, row: list[int], prompt_ids: list[int], guards, size: int, limit: int,
-               require: Sequence[str] = ()) -> "_Draft":
+               require: Sequence[str] = (), copy=None) -> "_Draft":
         """Walk ``matcher`` (and ``row``) through a draft of ``size`` tokens as far as the grammar allows.
 
         Each draft token is followed by the tokens the grammar then forces; the walk stops there,
         at the closing reserve (``limit`` tokens) and at the end of the document. For each draft
         token the mask and value rule in force before it are kept, for :meth:`_verify`. A draft stops
         before a token the cover guard would redirect: the plain step after it does that (so a kept
-        draft token is never one the guard would have turned into another)."""
+        draft token is never one the guard would have turned into another). With ``copy`` the copy
+        bias's tokens at each position are kept too: greedy decoding scores with them."""
         draft = _Draft()
         propose = self.drafts.propose if self.drafts is not None else lookup_draft
         for token in propose(prompt_ids + row, size):
@@ -444,8 +458,9 @@ class Decoder:
                 break  # a guard would refuse it
             if self._redirect(row, token, require) is not None:
                 break  # the cover guard would write another child instead
+            boost = self._copy_boost(row, copy) if copy is not None else ()
             matcher.accept_token(token)
-            draft.checks.append((len(draft.tokens), mask, rule))
+            draft.checks.append((len(draft.tokens), mask, rule, boost, copy))
             draft.tokens.append(token)
             draft.forced.append(0)
             row.append(token)
@@ -469,15 +484,17 @@ class Decoder:
     def _verify(self, logits, draft: "_Draft") -> int:
         """How many of ``draft.tokens`` greedy decoding keeps: ``logits[j]`` (the pass's logits from
         the position before the draft on) scores draft position ``j``; a draft token is kept when it
-        is the argmax there under the mask and pointer rule it was drafted with."""
+        is the argmax there under the mask, pointer rule and copy bias it was drafted with."""
         import torch
         import xgrammar as xgr
 
-        for at, mask, rule in draft.checks:
+        for at, mask, rule, boost, copy in draft.checks:
             scores = logits[at].unsqueeze(0).float().clone()
             xgr.apply_token_bitmask_inplace(scores, mask)
             if rule is not None:
                 self._apply_value_rule(scores, 0, rule)
+            if boost:
+                self._apply_copy(scores, 0, boost, copy)
             if int(torch.argmax(scores[0])) != draft.tokens[at]:
                 return at
         return len(draft.tokens)
@@ -495,6 +512,16 @@ class Decoder:
             if more is not None:
                 rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
         return rule
+
+    def _copy_boost(self, row: list[int], copy) -> list[int]:
+        """The ids the copy bias favours after ``row`` (``copy`` is ``(example skeleton, weight)``)."""
+        return self.copy_bias.boosted(self.tokenizer.decode(row, skip_special_tokens=True), copy[0])
+
+    @staticmethod
+    def _apply_copy(logits, i: int, ids, copy) -> None:
+        """Add the copy weight to row ``i``'s logits at ``ids`` (a refused token stays refused)."""
+        if ids:
+            logits[i, ids] += copy[1]
 
     def _redirect(self, row: list[int], token: int, require: Sequence[str]):
         """The cover guard's :class:`~toolkit.model.cover.Redirect` when ``token`` after ``row`` would
@@ -567,5 +594,5 @@ class _Draft:
 
     tokens: list[int] = field(default_factory=list)
     forced: list[int] = field(default_factory=list)   # 1 where ``tokens`` holds a forced token
-    checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule)
+    checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule, copy ids, copy)
 
