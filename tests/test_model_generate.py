@@ -90,6 +90,9 @@ def test_registry_lists_btgenbot2_and_checks_options():
     assert caught.value.diagnostics[0].code == "R001"
     with pytest.raises(BtgenError):
         get_generator("btgenbot2", colour="blue")
+    with pytest.raises(BtgenError):
+        get_generator("btgenbot2", copy="-1")      # a bonus, not a penalty
+    assert get_generator("btgenbot2").copy == 2.0 and get_generator("btgenbot2", copy="0").copy == 0.0
 
 
 def test_constrained_batch_of_two_validates(generator):
