@@ -71,8 +71,9 @@ def test_the_tokens_that_write_the_wanted_element():
     assert texts(bias().boosted(text + "\n      <", example)) == {"If"}
     assert texts(bias().boosted(text + "\n      <If", example)) == {"Then"}
     closing = HEAD + '    <Sequence>\n      <MoveTo location="a"/>\n      <IfThenElse><A/><B/><C/></IfThenElse>\n    '
-    assert texts(bias().boosted(closing, example)) == {" </", "</"}
-    assert texts(bias().boosted(closing + "<", example)) == {"/"}
+    # where the example has no more children, the answer decides (closings are never favoured)
+    assert next_in_example(closing, example) == CLOSE
+    assert bias().boosted(closing, example) == [] and bias().boosted(closing + "<", example) == []
 
 
 @settings(max_examples=60, deadline=None)

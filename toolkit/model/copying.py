@@ -6,11 +6,13 @@ there ... if not ..."). The small model reads the example and still writes its h
 (a ``Fallback``). The bias follows the answer down the example's skeleton, the tree of its
 element names: while every element the answer has open stands where an element of the same name
 stands in the example (same parent, same child number), the element the example has next at
-that place (or its closing, when the example has no more children there) is favoured. The
-tokens that open that element, spell its name or close the parent get a fixed amount added to
-their logits. Once the answer leaves the example's shape, nothing is added.
+that place is favoured: the tokens that open that element or spell its name get a fixed amount
+added to their logits. Where the example has no more children nothing is added, and closings are
+never favoured: how many stops a list holds depends on the places the request names, which the
+example does not share (a bonus on closings as well changed none of the benchmark's 52 one-shot
+trees). Once the answer leaves the example's shape, nothing is added.
 
-Only element names and closings are leaned on. Ports and values come from the request and the
+Only element names are leaned on. Ports and values come from the request and the
 grammar (the example names other places and objects), and the bias only reorders tokens the
 grammar allows: it never admits one the mask refused.
 """
@@ -90,37 +92,35 @@ class CopyBias:
     """The tokens that go on the way the worked example's skeleton goes."""
 
     def __init__(self, tokens: CoverGuard):
-        """``tokens``: the cover guard of the same vocabulary, whose token classes (openers,
-        closers, names) the bias reuses."""
+        """``tokens``: the cover guard of the same vocabulary, whose token classes (openers and
+        names) the bias reuses."""
         self.tokens = tokens
         self._cache: dict[tuple[str, str, str], list[int]] = {}
 
     def boosted(self, text: str, example: Skeleton | None) -> list[int]:
-        """Ids of the tokens that write :func:`next_in_example` from the end of ``text``."""
+        """Ids of the tokens that write the element :func:`next_in_example` names from the end of
+        ``text`` (none where it says :data:`CLOSE` or None)."""
         if example is None:
             return []
         wanted = next_in_example(text, example)
-        if wanted is None:
+        if wanted is None or wanted == CLOSE:
             return []
         partial = _PARTIAL.search(text)
         where = "name" if partial else "bare" if text.endswith("<") else "between"
         return self._writing(where, partial.group(1) if partial else "", wanted)
 
     def _writing(self, where: str, so_far: str, wanted: str) -> list[int]:
-        """The tokens that write ``wanted`` (a name or :data:`CLOSE`) from ``where``: between
+        """The tokens that write the element name ``wanted`` from ``where``: between
         elements, after a bare ``<``, or inside a tag name begun as ``so_far``. Looked up once
         per case: a scan of the vocabulary's names takes milliseconds, a step has fewer."""
         key = (where, so_far, wanted)
         if key not in self._cache:
             tokens = self.tokens
             if where == "name":
-                found = [] if wanted == CLOSE else \
-                    [i for i, piece in tokens.named if leads_to(so_far + piece, wanted)]
+                found = [i for i, piece in tokens.named if leads_to(so_far + piece, wanted)]
             elif where == "bare":
-                found = sorted(tokens.slash) if wanted == CLOSE else \
-                    [i for i, piece in tokens.named if leads_to(piece, wanted)]
+                found = [i for i, piece in tokens.named if leads_to(piece, wanted)]
             else:
-                found = sorted(tokens.closing) if wanted == CLOSE else \
-                    [i for i, piece in tokens.opening if leads_to(piece, wanted)]
+                found = [i for i, piece in tokens.opening if leads_to(piece, wanted)]
             self._cache[key] = found
         return self._cache[key]

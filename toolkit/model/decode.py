@@ -199,7 +199,7 @@ class Decoder:
         ``prefix``: answer text already written (from the document's start, as a sample's ``text``)
         that every row goes on from; it must be a start the grammar accepts (constrained only).
         ``copy_from``: a worked example's tree; with ``copy_weight`` > 0 the tokens that write the
-        element (or closing) its skeleton has next get that much added to their logits, while the
+        element its skeleton has next get that much added to their logits, while the
         answer keeps to that skeleton (:mod:`toolkit.model.copying`; constrained main trees only).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
