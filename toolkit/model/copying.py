@@ -23,7 +23,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
-from .cover import CoverGuard, leads_to
+from .cover import FRAME, CoverGuard, leads_to
 from .grammar import between_elements, open_elements
 
 #: a tag name being written at the end of the text: ``<If``
@@ -42,24 +42,25 @@ class Skeleton:
 
 @lru_cache(maxsize=64)
 def skeleton(document: str) -> Skeleton | None:
-    """The skeleton of a document's main tree (the top node under its first ``<BehaviorTree>``,
-    or the one ``main_tree_to_execute`` names); None when the text is not such a document."""
-    from xml.etree import ElementTree
+    """The skeleton of a document's main tree (the one ``main_tree_to_execute`` names, else the
+    first ``<BehaviorTree>``); None when the text is not such a document. It is read with the
+    project's hardened parser: a worked example may come from a request, so from anyone."""
+    from ..errors import BtgenError
+    from ..tree.parse import parse_document
 
     try:
-        root = ElementTree.fromstring(document)
-    except ElementTree.ParseError:
+        doc = parse_document(document)
+    except BtgenError:
         return None
-    trees = root.findall("BehaviorTree")
-    main = root.get("main_tree_to_execute")
-    tree = next((t for t in trees if t.get("ID") == main), trees[0] if trees else None)
-    if tree is None or len(tree) == 0:
+    tree = doc.tree(doc.main_tree_to_execute) if doc.main_tree_to_execute else None
+    tree = tree or (doc.trees[0] if doc.trees else None)
+    if tree is None or not tree.children:
         return None
 
-    def build(element) -> Skeleton:
-        return Skeleton(element.tag, tuple(build(child) for child in element))
+    def build(node) -> Skeleton:
+        return Skeleton(node.tag, tuple(build(child) for child in node.children))
 
-    return build(tree[0])
+    return build(tree.children[0])
 
 
 def next_in_example(text: str, example: Skeleton) -> str | None:
@@ -71,12 +72,12 @@ def next_in_example(text: str, example: Skeleton) -> str | None:
     if not between_elements(body):
         return None
     stack = open_elements(body)
-    if len(stack) < 2 or [name for name, _ in stack[:2]] != ["root", "BehaviorTree"]:
+    if len(stack) < 2 or tuple(name for name, _ in stack[:2]) != FRAME:
         return None
     if len(stack) == 2:
         return example.name if stack[1][1] == 0 else CLOSE
     node = example
-    for depth, (name, count) in enumerate(stack[2:]):
+    for depth, (name, _) in enumerate(stack[2:]):
         if depth:
             index = stack[depth + 1][1] - 1   # this element is its parent's latest child
             if index >= len(node.children):

@@ -46,10 +46,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .dataflow import PointerGuard, port_signatures
-from .drafts import lookup_draft
 from .copying import CopyBias, skeleton
 from .cover import CoverGuard
+from .dataflow import PointerGuard, port_signatures
+from .drafts import lookup_draft
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 from .repeats import RepeatGuard, port_values
 
@@ -274,17 +274,18 @@ class Decoder:
                         if not done[i]:
                             matchers[i].fill_next_token_bitmask(bitmask, i)
                     xgr.apply_token_bitmask_inplace(logits, bitmask)
-                    if any(guards):
+                    if any(guards) or copy is not None:
                         for i in range(k):
-                            if not done[i]:
-                                self._apply_value_rule(logits, i, self._value_rule(rows[i], guards))
-                    if copy is not None:
-                        for i in range(k):
-                            if not done[i]:
-                                self._apply_copy(logits, i, self._copy_boost(rows[i], copy), copy)
+                            if done[i]:
+                                continue
+                            text = self._text(rows[i])   # decoded once for the guards and the bias
+                            if any(guards):
+                                self._apply_value_rule(logits, i, self._value_rule(text, guards))
+                            if copy is not None:
+                                self._apply_copy(logits, i, self.copy_bias.boosted(text, copy[0]), copy[1])
                     stats.grammar_seconds += time.perf_counter() - tg
                 for i in range(k if grammar is not None else 0):
-                    if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
+                    if not done[i] and len(rows[i]) >= limit:
                         limited = logits[i].masked_fill(self._opens, float("-inf"))
                         if torch.isfinite(limited).any():
                             logits[i] = limited
@@ -334,7 +335,7 @@ class Decoder:
                             rows[i].append(token)
                             if self._has_gt[token] and "</root>" in self.tokenizer.decode(rows[i][-8:]):
                                 done[i] = finished[i] = True
-                    if not done[i] and len(rows[i]) >= max_new_tokens - self.reserve:
+                    if not done[i] and len(rows[i]) >= limit:
                         done[i], finished[i], closed[i], suffix[i] = self._try_close(
                             rows[i], matchers[i] if matchers else None, actions, len(rows[i]) >= max_new_tokens,
                             tree_id, child_rules)
@@ -443,7 +444,7 @@ class Decoder:
         before a token the cover guard would redirect: the plain step after it does that (so a kept
         draft token is never one the guard would have turned into another). With ``copy`` the copy
         bias's tokens at each position are kept too: greedy decoding scores with them."""
-        draft = _Draft()
+        draft = _Draft(weight=copy[1] if copy is not None else 0.0)
         propose = self.drafts.propose if self.drafts is not None else lookup_draft
         for token in propose(prompt_ids + row, size):
             if len(row) >= limit or matcher.is_completed() or matcher.is_terminated():
@@ -453,14 +454,15 @@ class Decoder:
             word, bit = divmod(token, 32)
             if not (int(mask[0, word]) >> bit) & 1:
                 break
-            rule = self._value_rule(row, guards) if any(guards) else None
+            text = self._text(row) if any(guards) or copy is not None else ""
+            rule = self._value_rule(text, guards) if any(guards) else None
             if rule is not None and rule[1] and (token in rule[1]) != (rule[0] == "only"):
                 break  # a guard would refuse it
             if self._redirect(row, token, require) is not None:
                 break  # the cover guard would write another child instead
-            boost = self._copy_boost(row, copy) if copy is not None else ()
+            boost = self.copy_bias.boosted(text, copy[0]) if copy is not None else ()
             matcher.accept_token(token)
-            draft.checks.append((len(draft.tokens), mask, rule, boost, copy))
+            draft.checks.append((len(draft.tokens), mask, rule, boost))
             draft.tokens.append(token)
             draft.forced.append(0)
             row.append(token)
@@ -488,24 +490,27 @@ class Decoder:
         import torch
         import xgrammar as xgr
 
-        for at, mask, rule, boost, copy in draft.checks:
+        for at, mask, rule, boost in draft.checks:
             scores = logits[at].unsqueeze(0).float().clone()
             xgr.apply_token_bitmask_inplace(scores, mask)
             if rule is not None:
                 self._apply_value_rule(scores, 0, rule)
             if boost:
-                self._apply_copy(scores, 0, boost, copy)
+                self._apply_copy(scores, 0, boost, draft.weight)
             if int(torch.argmax(scores[0])) != draft.tokens[at]:
                 return at
         return len(draft.tokens)
 
     # ------------------------------------------------------------------ value guards
-    def _value_rule(self, row: list[int], guards):
-        """The rule for the token after ``row``: :meth:`PointerGuard.rule` (``guards[0]``, the port
+    def _text(self, row: list[int]) -> str:
+        """A row's answer so far, as the guards and the copy bias read it."""
+        return self.tokenizer.decode(row, skip_special_tokens=True)
+
+    def _value_rule(self, text: str, guards):
+        """The rule for the token after ``text`` (a row's answer so far): :meth:`PointerGuard.rule` (``guards[0]``, the port
         signatures, or None) and :meth:`RepeatGuard.rule` (``guards[1]``, the world values, or None)
         together. Inside a pointer only the pointer guard has a say; elsewhere their refusals add up."""
         ports, values = guards
-        text = self.tokenizer.decode(row, skip_special_tokens=True)
         rule = self.pointer_guard.rule(text, ports) if ports else None
         if values and (rule is None or rule[0] == "refuse"):
             more = self.repeat_guard.rule(text, values)
@@ -513,15 +518,11 @@ class Decoder:
                 rule = ("refuse", sorted(set(rule[1] if rule else ()) | set(more[1])))
         return rule
 
-    def _copy_boost(self, row: list[int], copy) -> list[int]:
-        """The ids the copy bias favours after ``row`` (``copy`` is ``(example skeleton, weight)``)."""
-        return self.copy_bias.boosted(self.tokenizer.decode(row, skip_special_tokens=True), copy[0])
-
     @staticmethod
-    def _apply_copy(logits, i: int, ids, copy) -> None:
-        """Add the copy weight to row ``i``'s logits at ``ids`` (a refused token stays refused)."""
+    def _apply_copy(logits, i: int, ids, weight: float) -> None:
+        """Add the copy bias's ``weight`` to row ``i``'s logits at ``ids`` (a refused token stays refused)."""
         if ids:
-            logits[i, ids] += copy[1]
+            logits[i, ids] += weight
 
     def _redirect(self, row: list[int], token: int, require: Sequence[str]):
         """The cover guard's :class:`~toolkit.model.cover.Redirect` when ``token`` after ``row`` would
@@ -529,7 +530,7 @@ class Decoder:
         only for a token that can close something)."""
         if not require or token not in self.cover_guard.closers:
             return None
-        redirect = self.cover_guard.redirect(self.tokenizer.decode(row, skip_special_tokens=True), require)
+        redirect = self.cover_guard.redirect(self._text(row), require)
         return redirect if redirect is not None and token in redirect.closing else None
 
     def _accepted(self, text: str, matcher, strict: bool = False) -> list[int]:
@@ -594,5 +595,6 @@ class _Draft:
 
     tokens: list[int] = field(default_factory=list)
     forced: list[int] = field(default_factory=list)   # 1 where ``tokens`` holds a forced token
-    checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule, copy ids, copy)
+    checks: list[tuple] = field(default_factory=list)  # (index in tokens, bitmask before it, pointer rule, copy ids)
+    weight: float = 0.0   # the copy bias's bonus for those ids
 
