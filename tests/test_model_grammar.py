@@ -12,7 +12,7 @@ import random
 import pytest
 import torch
 import xgrammar as xgr
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from tests.conftest import small_palette
@@ -190,6 +190,7 @@ def test_pointer_guard_rules(guard):
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**31 - 1), budget=st.integers(8, 160))
+@example(seed=136632731, budget=124)   # a regression: free text once took a backspace, which XML refuses
 def test_random_walks_validate_for_typed_ports(seed, budget, tokenizer, opens, compiler):
     actions = action_specs(TYPED, ["Wait", "Count", "Say", "IsReady"])
     compiled = compiler.compile_grammar(compile_ebnf(actions))

@@ -163,7 +163,9 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
     b.add("double_value", '"-"? ("0" | [1-9] [0-9]{0,5}) ("." [0-9]{1,4})?')
     b.add("bool_value", '"true" | "false"')
     b.add("status_value", " | ".join(_lit(v) for v in NODE_STATUS_VALUES if v != "IDLE"))
-    b.add("text_value", f'[^"<>&{{}}\\n]{{1,{limits.max_text}}} | pointer')
+    # free text: no quote, markup or braces, and no control character (XML 1.0 forbids most of them,
+    # and a tab or line break in an attribute comes back as a space)
+    b.add("text_value", f'[^"<>&{{}}\\x00-\\x1f\\x7f]{{1,{limits.max_text}}} | pointer')
     if names:
         b.add("name_attr", f'" name=\\"" [A-Za-z0-9_] [A-Za-z0-9_ -]{{0,{limits.max_text - 1}}} "\\""')
 
