@@ -93,6 +93,9 @@ def test_registry_lists_btgenbot2_and_checks_options():
     with pytest.raises(BtgenError):
         get_generator("btgenbot2", copy="-1")      # a bonus, not a penalty
     assert get_generator("btgenbot2").copy == 2.0 and get_generator("btgenbot2", copy="0").copy == 0.0
+    assert get_generator("btgenbot2").place and not get_generator("btgenbot2", place="false").place
+    with pytest.raises(BtgenError):
+        get_generator("btgenbot2", place="sometimes")
 
 
 def test_constrained_batch_of_two_validates(generator):
@@ -207,6 +210,31 @@ def test_log_likelihood_matches_a_full_forward_pass(generator):
     assert scores[0] == pytest.approx(float(full.sum()), abs=1e-3)
     assert scores[1] == pytest.approx(float(full[:5].sum()), abs=1e-3)
     assert scores[2] == 0.0 and scores[3] == pytest.approx(scores[0], abs=1e-4)   # the cache went back to the prompt
+
+
+def test_continuation_scores_match_full_forward_passes(generator):
+    """Each continuation is scored after its own cut of the row, in any order of the cuts."""
+    import torch
+
+    loaded, decoder = generator.decoder()
+    prompt = decoder.encode_chat("Go to the dock.")
+    row = decoder.tokenizer('<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    <Sequence>\n'
+                            '      <MoveTo location="shelf_a"/>', add_special_tokens=False)["input_ids"]
+    more = decoder.tokenizer("\n      <GoToDock", add_special_tokens=False)["input_ids"]
+    cuts = [(len(row) - 3, more), (len(row), more), (5, more[:2]), (len(row), [])]
+    scores = decoder.continuation_scores(prompt, row, cuts)
+
+    def full(boundary, ids):
+        with torch.inference_mode():
+            seq = prompt + row[:boundary] + ids
+            logits = loaded.model(input_ids=torch.tensor([seq])).logits[0].float()
+        at = len(prompt) + boundary
+        picked = torch.log_softmax(logits[at - 1:at - 1 + len(ids)], -1)[torch.arange(len(ids)), torch.tensor(ids)]
+        return float(picked.sum())
+
+    for (boundary, ids), score in zip(cuts[:3], scores):
+        assert score == pytest.approx(full(boundary, ids), abs=1e-3)
+    assert scores[3] == 0.0
 
 
 def test_unconstrained_decoding_runs(generator):
@@ -445,3 +473,28 @@ def test_a_one_shot_answer_takes_the_shape_of_its_worked_example(model_dir):
                                      copy_from=request.examples[0]["output"], copy_weight=2.0).samples[0]
                       for size in (0, 8))
     assert drafted.text == plain.text and "<IfThenElse" in plain.text
+
+
+def test_the_left_out_leaf_goes_where_the_model_expects_it(model_dir):
+    """nav-medium-09 zero-shot ("if it's there, head down to packing; if it isn't, come back to the
+    dock"): the shipped adapter writes a Fallback whose two branches both drive to packing and
+    closes without the GoToDock of the list. The cover guard alone puts it after the Fallback (the
+    robot then always docks); with cover placement (the default) it goes where the model scores its
+    tag best, the Fallback's second branch, and the tree is the task's."""
+    from lxml import etree
+
+    task = load_task("nav-medium-09")
+    request = request_for_task(task, time_budget_s=BUDGET)
+
+    def fallback_children(text):
+        fallback = etree.fromstring(text.encode()).find(".//Fallback")
+        return [child.tag for child in fallback]
+
+    at_end = get_generator("btgenbot2", place="false", max_new_tokens="200")
+    loose = at_end.generate(request).candidates[0].text
+    assert "GoToDock" not in fallback_children(loose), loose
+    generator = get_generator("btgenbot2", max_new_tokens="200")
+    text = generator.generate(request).candidates[0].text
+    assert [move["leaf"] for move in generator.model_info.get("placed", [])] == ["GoToDock"]
+    assert fallback_children(text) == ["Sequence", "GoToDock"], text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid

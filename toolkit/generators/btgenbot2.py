@@ -181,7 +181,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 copy=2.0, **options):
+                 copy=2.0, place=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -198,6 +198,7 @@ class BtgenBot2Generator(Generator):
         self.ground = _flag("ground", ground)
         self.trim = _flag("trim", trim)
         self.cover = _flag("cover", cover)
+        self.place = _flag("place", place)
         self.retry_once = _flag("retry_once", retry_once)
         self.copy = float(copy)
         if self.copy < 0:
@@ -296,6 +297,8 @@ class BtgenBot2Generator(Generator):
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
+            placed = self._place_missing(stats, decode, decoder, prompt_ids, require, temperature) \
+                if require and self.place else []
             wrapped = self._wrap_uncovered(stats, decode, require, temperature) if require else []
         from .trim import trim_after_coverage
 
@@ -327,11 +330,50 @@ class BtgenBot2Generator(Generator):
             self.model_info["trimmed"] = trimmed
         if wrapped:
             self.model_info["wrapped"] = wrapped
+        if placed:
+            self.model_info["placed"] = placed
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
         answered = {key: self.model_info.get(key) for key in ("base", "adapter", "dtype")}
         return GenerationResult(candidates, time.perf_counter() - started, error, model=answered)
+
+    @staticmethod
+    def _place_missing(stats, decode, decoder, prompt_ids, require, temperature: float) -> list[dict]:
+        """Give each finished sample that the cover guard redirected a second go from the place where
+        the model itself scores the missing leaf's tag best (:mod:`toolkit.model.placement`), when that
+        is not the end where the guard put it; the new answer replaces the old unless it leaves out
+        more of ``require``. ``stats.samples`` is updated in place, with the time of both decodes and
+        of the scoring; what was moved is returned (sample, leaf, character offset of the new place)."""
+        from dataclasses import replace
+
+        from ..model.cover import unused
+        from ..model.placement import placed_name, ranked_insertions
+
+        moved = []
+        for i, sample in enumerate(stats.samples):
+            if sample.redirected is None or not sample.finished or sample.closed or stats.timed_out:
+                continue
+            t0 = time.perf_counter()
+            ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected)
+            scoring = time.perf_counter() - t0
+            for _, point in ranked:
+                if point.at_end:
+                    break  # the guard's own place is the model's best: keep the answer
+                text = decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True)
+                try:
+                    more = decode(1, temperature, text[:point.cut] + point.continuation)
+                except ValueError:  # the grammar takes no such child there (a decorator's second child)
+                    continue
+                again = more.samples[0]
+                if not more.timed_out and again.finished and \
+                        len(unused(again.text, require)) <= len(unused(sample.text, require)):
+                    stats.samples[i] = replace(again, seconds=sample.seconds + scoring + again.seconds,
+                                               steps=sample.steps + again.steps)
+                    moved.append({"sample": i, "leaf": placed_name(point.continuation), "at": point.cut})
+                stats.seconds += scoring + more.seconds
+                break
+        return moved
 
     @staticmethod
     def _wrap_uncovered(stats, decode, require, temperature: float) -> list[int]:

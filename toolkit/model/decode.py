@@ -66,6 +66,7 @@ class Sample:
     closed: bool = False     # the token budget ran out and the closer finished the document
     finished: bool = True    # the document is complete (always true when constrained)
     token_ids: list[int] = field(default_factory=list)  # the completion's tokens, as decoded
+    redirected: int | None = None  # where the cover guard first wrote a leaf instead of a close (index in token_ids)
 
 
 @dataclass
@@ -227,6 +228,7 @@ class Decoder:
         finished = [False] * k
         suffix = [""] * k
         row_seconds = [0.0] * k
+        redirected: list[int | None] = [None] * k
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
         guards = (ports, port_values(actions) if grammar is not None and repeats else None)
@@ -301,6 +303,8 @@ class Decoder:
                     found = self.cover_guard.instead(redirect, logits[i]) if redirect is not None else None
                     if found is not None:
                         chosen[i], covering[i] = found
+                        if redirected[i] is None:
+                            redirected[i] = len(rows[i])
                 feed: list[list[int]] = []
                 for i in range(k):
                     if done[i]:
@@ -387,7 +391,8 @@ class Decoder:
             stats.samples.append(Sample(text=text, tokens=len(rows[i]), forced=forced[i], steps=steps[i],
                                         seconds=row_seconds[i] or stats.seconds, closed=closed[i],
                                         finished=finished[i] or closed[i], token_ids=list(rows[i]),
-                                        drafted=drafted if i == 0 else 0, accepted=accepted if i == 0 else 0))
+                                        drafted=drafted if i == 0 else 0, accepted=accepted if i == 0 else 0,
+                                        redirected=redirected[i]))
         return stats
 
     def log_likelihood(self, prompt_ids: list[int], continuations: list[list[int]]) -> list[float]:
@@ -413,6 +418,37 @@ class Decoder:
                 past = step.cache
                 past.crop(-len(ids))  # back to the prompt (this transformers crops by a negative count)
         return scores
+
+    def continuation_scores(self, prompt_ids: list[int], row: list[int],
+                            cuts: Sequence[tuple[int, list[int]]]) -> list[float]:
+        """For each ``(boundary, ids)`` of ``cuts``: the model's log-probability of ``ids`` right after
+        ``prompt_ids`` and the first ``boundary`` tokens of ``row``, unconstrained (the cover
+        placement's question: how much does the model want to open this tag here). One pass runs the
+        prompt and the row; each continuation goes on from its cache, cut back to its boundary."""
+        import torch
+
+        if not cuts:
+            return []
+        scores: dict[int, float] = {}
+        start = len(prompt_ids)
+        with torch.inference_mode():
+            out = self.model(input_ids=torch.tensor([list(prompt_ids) + list(row[:max(b for b, _ in cuts)])]),
+                             use_cache=True)
+            past, logits = out.cache, out.logits[0]
+            for n in sorted(range(len(cuts)), key=lambda j: -cuts[j][0]):
+                boundary, ids = cuts[n]
+                if not ids:
+                    scores[n] = 0.0
+                    continue
+                extra = past.get_seq_length() - (start + boundary)
+                if extra > 0:
+                    past.crop(-extra)  # this transformers crops by a negative count only
+                step = self.model(input_ids=torch.tensor([list(ids)]), cache=past, use_cache=True)
+                past = step.cache
+                scored = torch.cat([logits[start + boundary - 1].float().unsqueeze(0), step.logits[0, :-1].float()])
+                chosen = torch.log_softmax(scored, dim=-1)[torch.arange(len(ids)), torch.tensor(ids)]
+                scores[n] = float(chosen.sum())
+        return [scores[n] for n in range(len(cuts))]
 
     def _ragged_step(self, feed: list[list[int]], past, attention, pad: int):
         """One forward pass for rows that feed different numbers of tokens: each row is padded at
