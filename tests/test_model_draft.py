@@ -5,7 +5,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from toolkit.model.drafts import LONGEST, NgramDrafts, drafts_for_corpus, lookup_draft
+from toolkit.model.drafts import LONGEST, NgramDrafts, drafts_for_corpus, hint_draft, lookup_draft
 
 
 def test_the_latest_occurrence_of_the_longest_tail_is_continued():
@@ -96,3 +96,25 @@ def test_corpus_drafts_are_built_once_and_cached(tmp_path, monkeypatch):
     cached[0].write_text(cached[0].read_text().replace(f"[[{ids[2]}, {ids[3]}], {ids[4]}]", "[[1, 2], 3]"))
     assert drafts_for_corpus(corpus, tokenizer).table.get((1, 2)) == 3  # read back, not rebuilt
     assert drafts_for_corpus(tmp_path, tokenizer) is None
+
+
+def test_an_earlier_answer_drafts_what_followed_the_row_tail_in_it():
+    old = [10, 11, 12, 13, 14, 15, 16]
+    # the new answer reached (12, 13) again, after a leaf the old one did not have: go on as the old one did
+    assert hint_draft(old, [1, 2, 99, 12, 13], 3) == [14, 15, 16]
+    assert hint_draft(old, [1, 2, 99, 12, 13], 8) == [14, 15, 16]
+    # a single shared token is too little to trust, and the old answer's end has nothing after it
+    assert hint_draft(old, [99, 13], 3) == []
+    assert hint_draft(old, [15, 16], 3) == []
+    assert hint_draft([], [1, 2], 3) == []
+
+
+@settings(max_examples=50, deadline=None)
+@given(old=st.lists(st.integers(0, 6), min_size=3, max_size=30), cut=st.integers(2, 29), size=st.integers(1, 8))
+def test_a_hint_draft_is_what_followed_a_copy_of_the_tail(old, cut, size):
+    cut = min(cut, len(old) - 1)
+    found = hint_draft(old, [50] + old[:cut], size)
+    assert found, "the row's own tail occurs in the old answer"
+    # the draft is a stretch of the old answer right after an occurrence of the row's last two tokens
+    starts = [s for s in range(len(old) - 1) if old[s:s + 2] == old[cut - 2:cut] and old[s + 2:s + 2 + size] == found]
+    assert starts and len(found) <= size

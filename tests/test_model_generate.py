@@ -498,3 +498,21 @@ def test_the_left_out_leaf_goes_where_the_model_expects_it(model_dir):
     assert [move["leaf"] for move in generator.model_info.get("placed", [])] == ["GoToDock"]
     assert fallback_children(text) == ["Sequence", "GoToDock"], text
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+
+
+def test_an_answer_decoded_again_from_inside_an_old_one_drafts_from_it(generator):
+    """Cover placement decodes again from a cut inside the first answer; drafting from that answer
+    (``hint``) writes the same tokens as without it, in fewer forward passes."""
+    from toolkit.generators.btgenbot2 import model_prompt
+
+    task = load_task("nav-medium-09")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    loaded, decoder = generator.decoder()
+    ids = decoder.encode_chat(model_prompt(request, loaded.instruction))
+    grammar = decoder.compiled(request.actions)
+    first = decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=200, speculate=8).samples[0]
+    cut = first.text.index("<MoveTo") + len("<MoveTo")
+    again = [decoder.sample(ids, grammar=grammar, actions=request.actions, max_new_tokens=200, speculate=8,
+                            prefix=first.text[:cut], hint=hint).samples[0] for hint in ((), first.token_ids)]
+    assert again[0].text == again[1].text == first.text
+    assert again[1].steps < again[0].steps and again[1].accepted > again[0].accepted   # 16 against 41 passes here

@@ -284,14 +284,14 @@ class BtgenBot2Generator(Generator):
             # a new tree leans towards its worked example's structure (the copy bias)
             copy_from = str(request.examples[0].get("output", "")) if request.examples and not repair else ""
 
-            def decode(count: int, temp: float, prefix: str = ""):
+            def decode(count: int, temp: float, prefix: str = "", hint=()):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
                                       max_new_tokens=budget, temperature=temp,
                                       seed=request.seed, jump_forward=self.jump_forward, deadline=deadline,
                                       dataflow=self.dataflow, speculate=self.speculate, repeats=self.repeats,
                                       tree_id="Repair" if repair else "MainTree", child_rules=rules,
                                       require=require, prefix=prefix, copy_from=copy_from,
-                                      copy_weight=self.copy)
+                                      copy_weight=self.copy, hint=hint)
 
             stats = decode(k, temperature)
             reranked = None
@@ -362,7 +362,8 @@ class BtgenBot2Generator(Generator):
                     break  # the guard's own place is the model's best: keep the answer
                 text = decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True)
                 try:
-                    more = decode(1, temperature, text[:point.cut] + point.continuation)
+                    # the old answer drafts the new one: after the leaf it mostly goes on as before
+                    more = decode(1, temperature, text[:point.cut] + point.continuation, sample.token_ids)
                 except ValueError:  # the grammar takes no such child there (a decorator's second child)
                     continue
                 again = more.samples[0]

@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 from .copying import CopyBias, skeleton
 from .cover import CoverGuard
 from .dataflow import PointerGuard, port_signatures
-from .drafts import lookup_draft
+from .drafts import hint_draft, lookup_draft
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
 from .repeats import RepeatGuard, port_values
 
@@ -188,7 +188,7 @@ class Decoder:
                deadline: float | None = None, tree_id: str = "MainTree",
                child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0,
                repeats: bool = True, require: Sequence[str] = (), prefix: str = "",
-               copy_from: str = "", copy_weight: float = 0.0) -> DecodeStats:
+               copy_from: str = "", copy_weight: float = 0.0, hint: Sequence[int] = ()) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
         ``repeats``: no leaf repeats its previous sibling in a sequence, no node names one world
@@ -202,6 +202,8 @@ class Decoder:
         ``copy_from``: a worked example's tree; with ``copy_weight`` > 0 the tokens that write the
         element its skeleton has next get that much added to their logits, while the
         answer keeps to that skeleton (:mod:`toolkit.model.copying`; constrained main trees only).
+        ``hint``: the tokens of an earlier answer this one is likely to repeat (one decoded again from
+        a ``prefix`` inside it); drafts come from it first (:func:`~toolkit.model.drafts.hint_draft`).
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -354,7 +356,7 @@ class Decoder:
                 draft = None
                 if draft_size and len(rows[0]) + draft_size < limit:
                     draft = self._draft(matchers[0], rows[0], list(prompt_ids), guards, draft_size, limit, require,
-                                        copy)
+                                        copy, hint)
                     feed[0] += draft.tokens
                     drafted += len(draft.checks)
                 # every row feeds its token and the tokens it forces (k == 1: and a draft)
@@ -471,7 +473,7 @@ class Decoder:
 
     # ------------------------------------------------------------------ speculation
     def _draft(self, matcher, row: list[int], prompt_ids: list[int], guards, size: int, limit: int,
-               require: Sequence[str] = (), copy=None) -> "_Draft":
+               require: Sequence[str] = (), copy=None, hint: Sequence[int] = ()) -> "_Draft":
         """Walk ``matcher`` (and ``row``) through a draft of ``size`` tokens as far as the grammar allows.
 
         Each draft token is followed by the tokens the grammar then forces; the walk stops there,
@@ -482,7 +484,8 @@ class Decoder:
         bias's tokens at each position are kept too: greedy decoding scores with them."""
         draft = _Draft(weight=copy[1] if copy is not None else 0.0)
         propose = self.drafts.propose if self.drafts is not None else lookup_draft
-        for token in propose(prompt_ids + row, size):
+        guess = (hint_draft(hint, row, size) if hint else []) or propose(prompt_ids + row, size)
+        for token in guess:
             if len(row) >= limit or matcher.is_completed() or matcher.is_terminated():
                 break
             mask = self._mask_buffer(len(draft.checks))

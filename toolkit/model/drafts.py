@@ -8,7 +8,8 @@ training trees' token n-grams: for the longest context of up to :data:`LONGEST` 
 in them, the token that most often came next, chained up to the draft size. Where the table
 has no entry, the guess is the continuation of the latest earlier occurrence of the text's tail
 in the prompt or the answer so far (:func:`lookup_draft`): names and values from the
-description, repeated blocks.
+description, repeated blocks. An answer decoded again from inside an earlier one drafts from that
+one first (:func:`hint_draft`).
 
 The table is built once per (corpus file, tokenizer) and kept in the cache folder
 (``$BTGEN_CACHE`` or ``~/.cache/btgen``, ``drafts/``) as JSON; a few seconds to build.
@@ -42,6 +43,22 @@ def lookup_draft(context: Sequence[int], size: int, longest: int = 4) -> list[in
         for start in range(end - n - 1, -1, -1):
             if context[start] == first and context[start:start + n] == tail:
                 return context[start + n:start + n + size]
+    return []
+
+
+def hint_draft(hint: Sequence[int], context: Sequence[int], size: int) -> list[int]:
+    """Up to ``size`` tokens that followed, in ``hint`` (an earlier answer to the same prompt), the
+    latest occurrence of ``context``'s last :data:`LONGEST` (down to :data:`SHORTEST`) tokens; empty
+    when ``hint`` holds none of them. An answer decoded again from a point inside an earlier one
+    (cover placement) mostly goes on as that one did, so its tokens are the best guess there."""
+    hint, context = list(hint), list(context)
+    for n in range(min(LONGEST, len(context)), SHORTEST - 1, -1):
+        tail = context[len(context) - n:]
+        for start in range(len(hint) - n, -1, -1):
+            if hint[start:start + n] == tail:
+                found = hint[start + n:start + n + size]
+                if found:
+                    return found
     return []
 
 
