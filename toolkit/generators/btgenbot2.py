@@ -357,10 +357,10 @@ class BtgenBot2Generator(Generator):
             t0 = time.perf_counter()
             ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected)
             scoring = time.perf_counter() - t0
+            text = decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True)
             for _, point in ranked:
                 if point.at_end:
                     break  # the guard's own place is the model's best: keep the answer
-                text = decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True)
                 try:
                     # the old answer drafts the new one: after the leaf it mostly goes on as before
                     more = decode(1, temperature, text[:point.cut] + point.continuation, sample.token_ids)
