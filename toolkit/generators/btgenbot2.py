@@ -339,15 +339,38 @@ class BtgenBot2Generator(Generator):
         return GenerationResult(candidates, time.perf_counter() - started, error, model=answered)
 
     @staticmethod
-    def _place_missing(stats, decode, decoder, prompt_ids, require, temperature: float) -> list[dict]:
-        """Give each finished sample that the cover guard redirected a second go from the place where
-        the model itself scores the missing leaf's tag best (:mod:`toolkit.model.placement`), when that
-        is not the end where the guard put it; the new answer replaces the old unless it leaves out
-        more of ``require``. ``stats.samples`` is updated in place, with the time of both decodes and
-        of the scoring; what was moved is returned (sample, leaf, character offset of the new place)."""
+    def _second_go(stats, i: int, decode, prefix: str, require, temperature: float, hint=(),
+                   scoring: float = 0.0, fewer: bool = False) -> bool | None:
+        """Decode sample ``i`` of ``stats`` again from ``prefix`` (its own answer's text, changed).
+        The new answer replaces it, with the time and passes of both and ``scoring`` seconds, unless
+        it is unfinished or leaves out more of ``require`` (with ``fewer``: unless it leaves out
+        fewer); True when it did, False when it did not, None when the grammar refuses ``prefix``
+        (a decorator's second child, the depth or indentation limit) and nothing was decoded."""
         from dataclasses import replace
 
         from ..model.cover import unused
+
+        sample = stats.samples[i]
+        try:
+            more = decode(1, temperature, prefix, hint)
+        except ValueError:
+            return None
+        stats.seconds += scoring + more.seconds
+        again = more.samples[0]
+        before, after = len(unused(sample.text, require)), len(unused(again.text, require))
+        if more.timed_out or not again.finished or (after >= before if fewer else after > before):
+            return False
+        stats.samples[i] = replace(again, seconds=sample.seconds + scoring + again.seconds,
+                                   steps=sample.steps + again.steps)
+        return True
+
+    @classmethod
+    def _place_missing(cls, stats, decode, decoder, prompt_ids, require, temperature: float) -> list[dict]:
+        """Give each finished sample that the cover guard redirected a second go (:meth:`_second_go`)
+        from the place where the model itself scores the missing leaf's tag best
+        (:mod:`toolkit.model.placement`), when that is not the end where the guard put it. The old
+        answer drafts the new one: after the leaf it mostly goes on as before. What was moved is
+        returned (sample, leaf, character offset of the new place)."""
         from ..model.placement import placed_name, ranked_insertions
 
         moved = []
@@ -357,33 +380,24 @@ class BtgenBot2Generator(Generator):
             t0 = time.perf_counter()
             ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected)
             scoring = time.perf_counter() - t0
-            text = decoder.tokenizer.decode(sample.token_ids, skip_special_tokens=True)
             for _, point in ranked:
                 if point.at_end:
                     break  # the guard's own place is the model's best: keep the answer
-                try:
-                    # the old answer drafts the new one: after the leaf it mostly goes on as before
-                    more = decode(1, temperature, text[:point.cut] + point.continuation, sample.token_ids)
-                except ValueError:  # the grammar takes no such child there (a decorator's second child)
-                    continue
-                again = more.samples[0]
-                if not more.timed_out and again.finished and \
-                        len(unused(again.text, require)) <= len(unused(sample.text, require)):
-                    stats.samples[i] = replace(again, seconds=sample.seconds + scoring + again.seconds,
-                                               steps=sample.steps + again.steps)
+                kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
+                                      temperature, hint=sample.token_ids, scoring=scoring)
+                if kept is None:
+                    continue  # the grammar takes no such child there: the next best place
+                if kept:
                     moved.append({"sample": i, "leaf": placed_name(point.continuation), "at": point.cut})
-                stats.seconds += scoring + more.seconds
                 break
         return moved
 
-    @staticmethod
-    def _wrap_uncovered(stats, decode, require, temperature: float) -> list[int]:
+    @classmethod
+    def _wrap_uncovered(cls, stats, decode, require, temperature: float) -> list[int]:
         """Give each finished sample whose top node is not a sequence and leaves out one of
-        ``require`` a second go inside a new top ``<Sequence>`` (:func:`~toolkit.model.cover.wrapped_prefix`);
-        the longer answer replaces it when it leaves out fewer. ``stats.samples`` is updated in
-        place, with the time of both decodes; the indices replaced are returned."""
-        from dataclasses import replace
-
+        ``require`` a second go (:meth:`_second_go`) inside a new top ``<Sequence>``
+        (:func:`~toolkit.model.cover.wrapped_prefix`), kept when it leaves out fewer. The indices
+        replaced are returned."""
         from ..model.cover import unused, wrapped_prefix
 
         replaced = []
@@ -392,17 +406,8 @@ class BtgenBot2Generator(Generator):
             prefix = wrapped_prefix(sample.text) if missing else None
             if prefix is None or stats.timed_out:
                 continue
-            try:
-                more = decode(1, temperature, prefix)
-            except ValueError:  # the grammar's depth or indentation limit: keep the first answer
-                continue
-            again = more.samples[0]
-            if more.timed_out or not again.finished or len(unused(again.text, require)) >= len(missing):
-                continue
-            stats.samples[i] = replace(again, seconds=sample.seconds + again.seconds,
-                                       steps=sample.steps + again.steps)
-            stats.seconds += more.seconds
-            replaced.append(i)
+            if cls._second_go(stats, i, decode, prefix, require, temperature, fewer=True):
+                replaced.append(i)
         return replaced
 
     def _rerank(self, first, decode, request: GenerationRequest, decoder, prompt_ids):

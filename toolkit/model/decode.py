@@ -400,42 +400,27 @@ class Decoder:
     def log_likelihood(self, prompt_ids: list[int], continuations: list[list[int]]) -> list[float]:
         """The model's log-probability of each continuation after ``prompt_ids``, unconstrained
         (the grammar is not applied): how likely the model itself finds an answer, whatever decoding
-        drew it. The prompt is run once; each continuation goes on from its cache, which is cut back
-        to the prompt after it. An empty continuation scores 0."""
-        import torch
-
-        scores: list[float] = []
-        with torch.inference_mode():
-            out = self.model(input_ids=torch.tensor([list(prompt_ids)]), use_cache=True, logits_to_keep=1)
-            past, last = out.cache, out.logits[0, -1].float()
-            for ids in continuations:
-                ids = list(ids)
-                if not ids:
-                    scores.append(0.0)
-                    continue
-                step = self.model(input_ids=torch.tensor([ids]), cache=past, use_cache=True)
-                logits = torch.cat([last.unsqueeze(0), step.logits[0, :-1].float()])
-                chosen = torch.log_softmax(logits, dim=-1)[torch.arange(len(ids)), torch.tensor(ids)]
-                scores.append(float(chosen.sum()))
-                past = step.cache
-                past.crop(-len(ids))  # back to the prompt (this transformers crops by a negative count)
-        return scores
+        drew it. The prompt is run once (:meth:`continuation_scores`, every cut at the prompt's
+        end). An empty continuation scores 0."""
+        return self.continuation_scores(prompt_ids, [], [(0, list(ids)) for ids in continuations])
 
     def continuation_scores(self, prompt_ids: list[int], row: list[int],
                             cuts: Sequence[tuple[int, list[int]]]) -> list[float]:
         """For each ``(boundary, ids)`` of ``cuts``: the model's log-probability of ``ids`` right after
         ``prompt_ids`` and the first ``boundary`` tokens of ``row``, unconstrained (the cover
         placement's question: how much does the model want to open this tag here). One pass runs the
-        prompt and the row; each continuation goes on from its cache, cut back to its boundary."""
+        prompt and the row, keeping the logits from the earliest boundary on; each continuation goes
+        on from its cache, cut back to its boundary."""
         import torch
 
         if not cuts:
             return []
         scores: dict[int, float] = {}
         start = len(prompt_ids)
+        head = list(prompt_ids) + list(row[:max(b for b, _ in cuts)])
+        first = start + min(b for b, _ in cuts) - 1   # the position that scores the earliest cut's first token
         with torch.inference_mode():
-            out = self.model(input_ids=torch.tensor([list(prompt_ids) + list(row[:max(b for b, _ in cuts)])]),
-                             use_cache=True)
+            out = self.model(input_ids=torch.tensor([head]), use_cache=True, logits_to_keep=len(head) - first)
             past, logits = out.cache, out.logits[0]
             for n in sorted(range(len(cuts)), key=lambda j: -cuts[j][0]):
                 boundary, ids = cuts[n]
@@ -447,7 +432,8 @@ class Decoder:
                     past.crop(-extra)  # this transformers crops by a negative count only
                 step = self.model(input_ids=torch.tensor([list(ids)]), cache=past, use_cache=True)
                 past = step.cache
-                scored = torch.cat([logits[start + boundary - 1].float().unsqueeze(0), step.logits[0, :-1].float()])
+                before = logits[start + boundary - 1 - first].float().unsqueeze(0)
+                scored = torch.cat([before, step.logits[0, :-1].float()])
                 chosen = torch.log_softmax(scored, dim=-1)[torch.arange(len(ids)), torch.tensor(ids)]
                 scores[n] = float(chosen.sum())
         return [scores[n] for n in range(len(cuts))]

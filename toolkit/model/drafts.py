@@ -31,19 +31,28 @@ SHORTEST = 2
 MIN_COUNT = 2
 
 
+def _after_latest(source: list[int], context: list[int], size: int, longest: int, shortest: int,
+                  own: bool) -> list[int]:
+    """Up to ``size`` tokens that followed, in ``source``, the latest occurrence of ``context``'s
+    last ``longest`` (down to ``shortest``) tokens; with ``own`` (``source`` is ``context``) only
+    an occurrence before the tail itself counts. Empty when there is none with tokens after it."""
+    for n in range(min(longest, len(context) - 1 if own else len(context)), shortest - 1, -1):
+        tail = context[len(context) - n:]
+        last = len(source) - n - 1 if own else len(source) - n
+        for start in range(last, -1, -1):
+            if source[start] == tail[0] and source[start:start + n] == tail:
+                found = source[start + n:start + n + size]
+                if found:
+                    return found
+    return []
+
+
 def lookup_draft(context: Sequence[int], size: int, longest: int = 4) -> list[int]:
     """Up to ``size`` tokens that followed the latest earlier occurrence of ``context``'s last
     ``longest`` (down to 1) tokens: prompt lookup, a draft that needs no second model. Empty when
     the tail has not occurred before."""
     context = list(context)
-    end = len(context)
-    for n in range(min(longest, end - 1), 0, -1):
-        tail = context[end - n:]
-        first = tail[0]
-        for start in range(end - n - 1, -1, -1):
-            if context[start] == first and context[start:start + n] == tail:
-                return context[start + n:start + n + size]
-    return []
+    return _after_latest(context, context, size, longest, 1, own=True)
 
 
 def hint_draft(hint: Sequence[int], context: Sequence[int], size: int) -> list[int]:
@@ -51,15 +60,7 @@ def hint_draft(hint: Sequence[int], context: Sequence[int], size: int) -> list[i
     latest occurrence of ``context``'s last :data:`LONGEST` (down to :data:`SHORTEST`) tokens; empty
     when ``hint`` holds none of them. An answer decoded again from a point inside an earlier one
     (cover placement) mostly goes on as that one did, so its tokens are the best guess there."""
-    hint, context = list(hint), list(context)
-    for n in range(min(LONGEST, len(context)), SHORTEST - 1, -1):
-        tail = context[len(context) - n:]
-        for start in range(len(hint) - n, -1, -1):
-            if hint[start:start + n] == tail:
-                found = hint[start + n:start + n + size]
-                if found:
-                    return found
-    return []
+    return _after_latest(list(hint), list(context), size, LONGEST, SHORTEST, own=False)
 
 
 class NgramDrafts:
