@@ -516,3 +516,30 @@ def test_an_answer_decoded_again_from_inside_an_old_one_drafts_from_it(generator
                             prefix=first.text[:cut], hint=hint).samples[0] for hint in ((), first.token_ids)]
     assert again[0].text == again[1].text == first.text
     assert again[1].steps < again[0].steps and again[1].accepted > again[0].accepted   # 16 against 41 passes here
+
+
+def test_a_jammed_door_is_repaired_with_another_way_not_the_same_door_again(model_dir):
+    """nav-medium-01's door_jammed scenario, the tree the embedded model writes for it, and the
+    shipped repair adapter through the runtime validator. Without the repair's fallback rule
+    (:func:`~toolkit.model.repeats.repeat_policy` ``repair``) the model answered
+    ``<Fallback><OpenDoor/><OpenDoor/></Fallback>`` twice and the robot stayed at the door; now the
+    second child is another way, and the robot reaches the packing station."""
+    from toolkit.model.repeats import find_repeats, repeat_policy
+    from toolkit.sim.episode import run_episode
+    from toolkit.verify.runtime import RuntimeValidator
+
+    task = load_task("nav-medium-01")
+    tree = ('<root BTCPP_format="4"><BehaviorTree ID="MainTree"><Sequence><MoveTo location="door_a_west"/>'
+            '<Fallback><IsDoorOpen door="door_a"/><OpenDoor door="door_a"/></Fallback>'
+            '<MoveTo location="packing"/></Sequence></BehaviorTree></root>')
+    jammed = next(s for s in task.scenarios() if s["name"] == "door_jammed")
+    assert not run_episode(tree, task, 0, scenario=jammed).success
+    generator = get_generator("btgenbot2")
+    result = run_episode(tree, task, 0, scenario=jammed,
+                         repairer=RuntimeValidator(generator, task, time_budget_s=BUDGET))
+    first = result.repairs[0]
+    assert first["accepted"] and "jammed" in first["reason"]
+    actions = request_for_task(task).actions
+    assert find_repeats(f'<root><BehaviorTree ID="Repair">{first["after"]}</BehaviorTree></root>',
+                        repeat_policy(actions, repair=True)) == []
+    assert result.success, [r["after"] for r in result.repairs]

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from toolkit.generators.base import ActionSpec, PortSpec
-from toolkit.model.repeats import RepeatGuard, find_repeats, port_values, previous_sibling
+from toolkit.model.repeats import RepeatGuard, find_repeats, port_values, previous_sibling, repeat_policy
 
 HEAD = '<root BTCPP_format="4"><BehaviorTree ID="MainTree">'
 PLACES = ("hall_west", "hall_east", "hall_east_end", "dock")
@@ -20,7 +20,9 @@ ACTIONS = [ActionSpec("MoveTo", ports=[PortSpec("location", type="location", req
 VALUES = port_values(ACTIONS)
 #: a vocabulary with whole values, pieces of them, characters and tokens that run past the quote
 TEXTS = sorted({*PLACES, *CUBES, "hall", "_east", "_end", "_west", "red", "_large", "_small", "h", "e", "_",
-                '"', '"/>', 'end"', 'end"/>', '_large"', "{", "{cube}", "1", ".0"})
+                '"', '"/>', 'end"', 'end"/>', '_large"', "{", "{cube}", "1", ".0",
+                "Go", "To", "Dock", "GoTo", "GoToDock", "Dock/>", "Open", "OpenDoor", "Door", " door", "Move",
+                "MoveTo", "Wait", "Fall", "back", "/", "/>", ">", " "})
 
 
 def refused(text: str, values=VALUES) -> set[str]:
@@ -70,6 +72,43 @@ def test_previous_sibling_is_the_last_leaf_closed_in_the_open_element():
     assert previous_sibling(HEAD + "<Sequence>") is None
 
 
+#: a world with one door, and a dock the robot goes to without a port
+DOOR_ACTIONS = ACTIONS + [ActionSpec("GoToDock"), ActionSpec("OpenDoor", ports=[
+    PortSpec("door", type="door", required=True, values=["door_a"])])]
+
+
+def test_in_a_repair_a_leaf_whose_tag_fixes_every_port_is_refused_at_its_tag():
+    """``GoToDock`` (no ports) and ``OpenDoor`` where the world has one door: once the tag is
+    written the copy is certain, so in a repair the tag's tokens are refused, and only those. A
+    new tree keeps the value rule alone."""
+    new, repair = repeat_policy(DOOR_ACTIONS), repeat_policy(DOOR_ACTIONS, repair=True)
+    assert new.fixed == {} and repair.fixed == {"GoToDock": {}, "OpenDoor": {"door": "door_a"}}
+    after_dock = HEAD + "<Sequence><GoToDock/>\n<"
+    assert refused(after_dock, repair) == {"Go", "GoTo", "GoToDock"}
+    assert refused(after_dock + "GoTo", repair) == {"Dock", "Dock/>"}
+    assert refused(HEAD + '<Sequence><OpenDoor door="door_a"/><', repair) == {"Open", "OpenDoor"}
+    assert refused(after_dock, new) == refused(after_dock, VALUES) == set()
+    # a leaf whose ports can differ is left to the value rule
+    assert refused(HEAD + '<Sequence><MoveTo location="dock"/><', repair) == set()
+
+
+def test_in_a_repair_a_fallback_may_not_say_its_previous_child_again():
+    """A new tree's fallback may retry a leaf; a repair's may not (the leaf has just failed)."""
+    new, repair = repeat_policy(DOOR_ACTIONS), repeat_policy(DOOR_ACTIONS, repair=True)
+    jammed = HEAD + '<Fallback><OpenDoor door="door_a"/><'
+    assert refused(jammed, new) == set()
+    assert refused(jammed, repair) == {"Open", "OpenDoor"}
+    blocked = HEAD + '<ReactiveFallback><MoveTo location="hall_west"/><MoveTo location="'
+    assert refused(blocked, new) == set()
+    assert refused(blocked, repair) == {"hall_west"}
+    tree = HEAD + '<Fallback><OpenDoor door="door_a"/><OpenDoor door="door_a"/></Fallback></BehaviorTree></root>'
+    assert find_repeats(tree, new) == []
+    assert find_repeats(tree, repair) == ["OpenDoor {'door': 'door_a'} repeats its previous sibling"]
+    docks = HEAD + "<Sequence><GoToDock/><GoToDock/></Sequence></BehaviorTree></root>"
+    assert find_repeats(docks, new) == []
+    assert find_repeats(docks, repair) == ["GoToDock {} repeats its previous sibling"]
+
+
 def test_find_repeats_names_what_the_guard_refuses():
     tree = HEAD + ('<Sequence><MoveTo location="dock"/><MoveTo location="dock"/><Stack object="red_small" '
                    'on="red_small"/><Wait wait_duration="1"/><Wait wait_duration="1"/></Sequence>'
@@ -103,6 +142,29 @@ def test_typing_through_the_guard_never_ends_on_a_refused_value_nor_gets_stuck(v
         assert allowed, (typed, previous)
         typed += data.draw(st.sampled_from(allowed))
     assert typed[:typed.index('"')] != previous
+
+
+@settings(max_examples=200, deadline=None)
+@given(names=st.sets(st.text("abc", min_size=1, max_size=4), min_size=2, max_size=6), data=st.data())
+def test_typing_a_tag_through_the_guard_never_writes_the_refused_one_nor_gets_stuck(names, data):
+    """The same walk over a tag name in a repair: after a leaf without ports, the next tag (among
+    names that may be prefixes of one another) is never that leaf's, and some token is always left."""
+    names = sorted(names)
+    previous = data.draw(st.sampled_from(names))
+    pieces = {n[i:j] for n in names for i in range(len(n)) for j in range(i + 1, len(n) + 1)}
+    texts = sorted(pieces | {p + end for p in pieces for end in (" ", "/", ">")} | {" ", "/", ">"})
+    guard = RepeatGuard(texts)
+    policy = repeat_policy([ActionSpec(n) for n in names], repair=True)
+    text = HEAD + f"<Sequence><{previous}/><"
+    typed = ""
+    while not any(end in typed for end in " />"):
+        rule = guard.rule(text + typed, policy)
+        no = set() if rule is None else {texts[i] for i in rule[1]}
+        allowed = [t for t in texts if t not in no and any(
+            n.startswith(typed + t) or any((typed + t) == n + end for end in " />") for n in names)]
+        assert allowed, (typed, previous)
+        typed += data.draw(st.sampled_from(allowed))
+    assert typed[:-1] != previous
 
 
 def test_an_adversarial_walk_with_the_real_tokenizer_cannot_repeat():

@@ -34,7 +34,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   output wrote (:mod:`toolkit.model.dataflow`), so no read finds the key missing
 ``repeats``       ``true`` (default): no leaf repeats its previous sibling in a sequence and no
                   node names one world value in two ports (``MoveTo X`` twice in a row,
-                  ``Stack object="A" on="A"``): those values are refused (:mod:`toolkit.model.repeats`)
+                  ``Stack object="A" on="A"``): those values are refused; in a repair, no
+                  fallback's child repeats its previous sibling either, refused at the tag where
+                  its value cannot differ (:mod:`toolkit.model.repeats`)
 ``names``         ``false`` (default): the grammar offers no ``name`` attribute. The embedded
                   model, trained on trees without one, put places there
                   (``<GoToDock name="shelf_d"/>``); ``true`` allows a name on every node

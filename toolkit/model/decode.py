@@ -24,8 +24,9 @@ from a copy of it). Each step runs one forward pass over the tokens added since 
   writes, in fewer sequential passes.
   With ``dataflow`` (the default for main trees) :class:`~toolkit.model.dataflow.PointerGuard`
   then narrows the mask inside an input port's value to pointers to keys written earlier, and
-  with ``repeats`` :class:`~toolkit.model.repeats.RepeatGuard` refuses a world value that would
-  make a leaf repeat its previous sibling in a sequence or name one value in two ports. With
+  with ``repeats`` :class:`~toolkit.model.repeats.RepeatGuard` refuses a world value (in a repair,
+  or a tag) that would make a leaf repeat its previous sibling in a sequence (in a repair, in a
+  fallback too) or name one value in two ports. With
   ``require`` (the offered actions) :class:`~toolkit.model.cover.CoverGuard` looks at the chosen
   token: one that would close the top sequence while a required action has no element is
   replaced by the opening of that action's tag (the model's best-scored opener toward it, and
@@ -51,7 +52,7 @@ from .cover import CoverGuard
 from .dataflow import PointerGuard, port_signatures
 from .drafts import hint_draft, lookup_draft
 from .grammar import GrammarLimits, between_elements, child_rules_for, closing_suffix, compile_ebnf
-from .repeats import RepeatGuard, port_values
+from .repeats import RepeatGuard, repeat_policy
 
 
 @dataclass
@@ -233,7 +234,9 @@ class Decoder:
         redirected: list[int | None] = [None] * k
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
-        guards = (ports, port_values(actions) if grammar is not None and repeats else None)
+        # a repair's fallback may not say its previous child again either (the leaf has just failed)
+        policy = repeat_policy(actions, repair=tree_id == "Repair") if grammar is not None and repeats else None
+        guards = (ports, policy if policy is not None and (policy.values or policy.fixed) else None)
         require = tuple(require) if grammar is not None else ()
         copy = (skeleton(copy_from), float(copy_weight)) \
             if grammar is not None and copy_from and copy_weight and tree_id != "Repair" else None
@@ -533,7 +536,7 @@ class Decoder:
 
     def _value_rule(self, text: str, guards):
         """The rule for the token after ``text`` (a row's answer so far): :meth:`PointerGuard.rule` (``guards[0]``, the port
-        signatures, or None) and :meth:`RepeatGuard.rule` (``guards[1]``, the world values, or None)
+        signatures, or None) and :meth:`RepeatGuard.rule` (``guards[1]``, the repeat policy, or None)
         together. Inside a pointer only the pointer guard has a say; elsewhere their refusals add up."""
         ports, values = guards
         rule = self.pointer_guard.rule(text, ports) if ports else None

@@ -10,8 +10,17 @@ that would complete them:
   Sequence the second one re-does what the first has just done. The guard acts on the last
   attribute the previous sibling had, when every attribute before it is the same, and only on
   world values (a port's declared ``values``: locations, objects, poses), so that numbers, text
-  and pointers stay free. Under a Fallback a repeat is a retry (``<Fallback><Pick/><Pick/>``),
-  so fallbacks and the other controls are left alone;
+  and pointers stay free. In a new tree, a repeat under a Fallback is a retry
+  (``<Fallback><Pick/><Pick/>``) and is left alone, as under the other controls. In a repair
+  (:func:`repeat_policy` ``repair``) the guard does more, since the leaf has just failed and a
+  repair that only says it again (``<Fallback><OpenDoor/><OpenDoor/>``, the embedded model's
+  answer to a jammed door) has no new way round: a Fallback's child may not repeat its previous
+  sibling either (a retry is a ``RetryUntilSuccessful``, whose spent attempts the repair request
+  shows), and an action whose copy its tag alone decides (no ports, as ``GoToDock``, or only
+  ports with one value to take, as ``OpenDoor`` where the world has one door) is refused at its
+  tag, where refusing the value would leave nothing to write. New trees keep the value rule
+  only: refused a second ``GoToDock`` at its tag, the one-shot adapter nested ``ReactiveSequence``
+  after ``ReactiveSequence`` of ``GoToDock`` instead (nav-easy-10, measured);
 * **a node naming one world value in two ports**: ``<Stack object="red_large" on="red_large"/>``,
   a path from a place to itself. A value another attribute of the same element already holds is
   refused where the port's values include it.
@@ -24,6 +33,9 @@ closing quote), so jump-forward, which follows the grammar alone, cannot complet
 """
 
 from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
 
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
@@ -40,6 +52,56 @@ def port_values(actions) -> dict[str, dict[str, frozenset]]:
             if values:
                 found.setdefault(action.name, {})[port.name] = values
     return found
+
+
+#: controls whose later children are the alternatives to the earlier ones
+FALLBACKS = frozenset({"Fallback", "ReactiveFallback"})
+#: an element's tag being written at the end of a text: (name so far)
+OPEN_TAG = re.compile(r"<([A-Za-z_][A-Za-z0-9_]*)?$")
+
+
+@dataclass(frozen=True)
+class RepeatPolicy:
+    """What the repeat guard refuses for one request's actions."""
+
+    #: action -> port -> its world values (:func:`port_values`)
+    values: dict
+    #: actions refused at their tag after a copy of themselves (repairs): action -> port -> the one
+    #: value it can take (empty: no ports)
+    fixed: dict = field(default_factory=dict)
+    #: every tag the request can write (actions and built-ins): what a refused tag's tokens may still lead to
+    names: frozenset = frozenset()
+    #: parents under which a child may not repeat its previous sibling
+    scopes: frozenset = SEQUENCES
+
+
+def repeat_policy(actions, repair: bool = False) -> RepeatPolicy:
+    """The policy for ``actions`` (the request's, as grounded for it). ``repair``: a Fallback's
+    child may not repeat its previous sibling either, and a leaf whose tag decides its copy is
+    refused at the tag (see the module docstring)."""
+    from .grammar import CONTROLS, DECORATORS, LEAVES
+
+    values = port_values(actions)
+    fixed = {}
+    for action in actions if repair else ():
+        if getattr(action, "kind", "action") not in ("action", "condition"):
+            continue
+        ports = {port.name: values.get(action.name, {}).get(port.name, frozenset()) for port in action.ports}
+        if all(len(found) == 1 for found in ports.values()):
+            fixed[action.name] = {name: next(iter(found)) for name, found in ports.items()}
+    names = frozenset(a.name for a in actions) | {name for name, *_ in CONTROLS} | set(DECORATORS) | set(LEAVES)
+    return RepeatPolicy(values, fixed, names, SEQUENCES | FALLBACKS if repair else SEQUENCES)
+
+
+def _policy(values) -> RepeatPolicy:
+    """``values`` as a :class:`RepeatPolicy` (a bare :func:`port_values` mapping: world values only)."""
+    return values if isinstance(values, RepeatPolicy) else RepeatPolicy(values)
+
+
+def _is_copy(fixed: dict, name: str, attributes: list[tuple[str, str]]) -> bool:
+    """Is any element ``name`` a copy of a leaf ``name`` with ``attributes``: its tag fixes every port to that value?"""
+    ports = fixed.get(name)
+    return ports is not None and all(ports.get(port) == value for port, value in attributes if port != "name")
 
 
 def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None:
@@ -72,17 +134,19 @@ class RepeatGuard:
         (the decoder shares its pointer guard's)."""
         self.index = tokens if isinstance(tokens, TokenIndex) else TokenIndex(tokens)
 
-    def refused_values(self, text: str, values: dict) -> tuple[str, frozenset, frozenset] | None:
+    def refused_values(self, text: str, values) -> tuple[str, frozenset, frozenset] | None:
         """``(value so far, the port's values, the refused ones)`` when ``text`` ends inside a world
-        value that may not take some of its values; else None."""
+        value that may not take some of its values; else None. ``values``: a :class:`RepeatPolicy`
+        (or a bare :func:`port_values` mapping, sequences only)."""
         if text.rfind("<") <= text.rfind(">"):
             return None
         found = open_value(text)
         if found is None:
             return None
+        policy = _policy(values)
         opened, offset = found
         name, attributes, port, typed = opened.groups()
-        allowed = values.get(name, {}).get(port)
+        allowed = policy.values.get(name, {}).get(port)
         if not allowed or typed.startswith("{"):
             return None
         written = ATTRIBUTE.findall(attributes)
@@ -91,7 +155,7 @@ class RepeatGuard:
         if sibling is not None:
             parent, sibling_name, sibling_attributes = sibling
             same_so_far = sibling_attributes[:len(written)] == written
-            if parent in SEQUENCES and sibling_name == name and same_so_far \
+            if parent in policy.scopes and sibling_name == name and same_so_far \
                     and len(sibling_attributes) == len(written) + 1 and sibling_attributes[-1][0] == port:
                 refused.add(sibling_attributes[-1][1])
         refused &= allowed
@@ -99,21 +163,55 @@ class RepeatGuard:
             return None  # nothing to refuse, or nothing left to write
         return typed, allowed, frozenset(refused)
 
-    def rule(self, text: str, values: dict) -> tuple[str, list[int]] | None:
+    def refused_tag(self, text: str, values) -> tuple[str, str] | None:
+        """``(tag so far, the refused tag)`` when ``text`` ends inside an element's tag name (or
+        right after its ``<``) and the previous sibling is a leaf any element of that tag would copy
+        (:attr:`RepeatPolicy.fixed`), under a parent of the policy's scopes; else None."""
+        tail = text[-80:]
+        opened = OPEN_TAG.search(tail)
+        if opened is None:
+            return None
+        policy = _policy(values)
+        sibling = previous_sibling(text[:len(text) - len(tail) + opened.start()])
+        if sibling is None:
+            return None
+        parent, name, attributes = sibling
+        typed = opened.group(1) or ""
+        if parent not in policy.scopes or not name.startswith(typed) or not _is_copy(policy.fixed, name, attributes):
+            return None
+        return typed, name
+
+    def rule(self, text: str, values) -> tuple[str, list[int]] | None:
         """None (no say) or ``("refuse", ids)`` for the token after ``text``."""
+        tag = self.refused_tag(text, values)
+        if tag is not None:
+            typed, name = tag
+            kept = [n for n in _policy(values).names if n != name and n.startswith(typed)]
+            return self._refuse({name}, typed, kept, _TAG_ENDS, _leads_to_name)
         found = self.refused_values(text, values)
         if found is None:
             return None
         typed, allowed, refused = found
         kept = [v for v in allowed if v not in refused and v.startswith(typed)]
+        return self._refuse(refused, typed, kept, ('"',), _leads_to)
+
+    def _refuse(self, refused, typed: str, kept: list[str], ends, leads_to) -> tuple[str, list[int]] | None:
+        """The tokens that go on from ``typed`` toward one of ``refused`` (followed by one of ``ends``)
+        and can lead to none of ``kept``."""
         ids: set[int] = set()
-        for value in refused:
-            if not value.startswith(typed):
+        for word in refused:
+            if not word.startswith(typed):
                 continue
-            for piece in self.index.texts_toward(value[len(typed):] + '"'):
-                if not any(_leads_to(typed + piece, v) for v in kept):
-                    ids.update(self.index.ids(piece))
+            for end in ends:
+                for piece in self.index.texts_toward(word[len(typed):] + end):
+                    if not any(leads_to(typed + piece, k) for k in kept):
+                        ids.update(self.index.ids(piece))
         return ("refuse", sorted(ids)) if ids else None
+
+
+#: what can follow a complete tag name
+_TAG_ENDS = (" ", "/", ">")
+_NAME_CHAR = re.compile(r"[A-Za-z0-9_]*")
 
 
 def _leads_to(written: str, value: str) -> bool:
@@ -124,24 +222,35 @@ def _leads_to(written: str, value: str) -> bool:
     return written[:quote] == value
 
 
-def find_repeats(text: str, values: dict) -> list[str]:
+def _leads_to_name(written: str, name: str) -> bool:
+    """Can a tag whose text so far is ``written`` (perhaps run on past the name) be ``name``?"""
+    end = _NAME_CHAR.match(written).end()
+    return name.startswith(written) if end == len(written) else written[:end] == name
+
+
+def find_repeats(text: str, values) -> list[str]:
     """What the guard refuses, found in a finished document ``text``: one line per leaf that repeats
-    its previous sibling in a sequence, its last attribute a world value, and per node naming one
-    world value in two ports (``values`` as from :func:`port_values`). Empty for the decoder's trees."""
+    its previous sibling under a parent of the policy's scopes (its last attribute a world value,
+    or its tag fixing every port), and per node naming one world value in two ports (``values``: a
+    :class:`RepeatPolicy`, or a bare :func:`port_values` mapping). Empty for the decoder's trees."""
     from ..tree.xmlsafe import parse_xml
 
+    policy = _policy(values)
     found = []
     for parent in parse_xml(text).iter():
         children = [child for child in parent if isinstance(child.tag, str)]
         for before, element in zip([None] + children, children):
-            ports = values.get(element.tag, {})
+            ports = policy.values.get(element.tag, {})
             named = [(k, v) for k, v in element.attrib.items() if k != "name" and v in ports.get(k, ())]
             for i, (port, value) in enumerate(named):
                 if any(v == value for _, v in named[:i]):
                     found.append(f"{element.tag} names {value} twice ({port})")
+            if parent.tag not in policy.scopes or before is None or len(before) or len(element) \
+                    or before.tag != element.tag:
+                continue
             last = list(element.attrib.items())[-1:]
-            if parent.tag in SEQUENCES and before is not None and len(before) == 0 and len(element) == 0 \
-                    and before.tag == element.tag and list(before.attrib.items()) == list(element.attrib.items()) \
-                    and last and last[0][1] in ports.get(last[0][0], ()):
+            same = list(before.attrib.items()) == list(element.attrib.items())
+            if (same and last and last[0][1] in ports.get(last[0][0], ())) \
+                    or _is_copy(policy.fixed, element.tag, list(before.attrib.items())):
                 found.append(f"{element.tag} {dict(element.attrib)} repeats its previous sibling")
     return found
