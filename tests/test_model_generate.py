@@ -543,3 +543,22 @@ def test_a_jammed_door_is_repaired_with_another_way_not_the_same_door_again(mode
     assert find_repeats(f'<root><BehaviorTree ID="Repair">{first["after"]}</BehaviorTree></root>',
                         repeat_policy(actions, repair=True)) == []
     assert result.success, [r["after"] for r in result.repairs]
+
+
+def test_a_left_out_pick_goes_before_the_place_that_needs_it(model_dir):
+    """One-shot manip-medium-07 ("put the small red cube in the red bin; if it's full, set it down
+    in zone A"): the one-shot adapter writes the guarded Fallback of two Places and then the Pick,
+    where it cannot help. The palette's ``after`` (Place after a Pick of that object) has it
+    decoded again with the Pick first, so the tree picks the cube and succeeds in both scenarios."""
+    from lxml import etree
+
+    from toolkit.bench.run import run_task
+
+    task = load_task("manip-medium-07")
+    request = request_for_task(task, shots=1, time_budget_s=BUDGET)
+    generator = get_generator("btgenbot2")
+    text = generator.generate(request).candidates[0].text
+    assert [move["leaf"] for move in generator.model_info.get("ordered", [])] == ["Pick"]
+    top = etree.fromstring(text.encode()).find("BehaviorTree")[0]
+    assert top.tag == "Sequence" and top[0].tag == "Pick", text
+    assert run_task(text, task, 0).success, text

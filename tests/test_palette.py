@@ -95,6 +95,23 @@ def test_bad_kind_direction_and_default_type():
     assert [c for c, _ in codes_of(text)] == ["P006", "P006", "P006"]
 
 
+def test_set_up_steps_are_declared_with_after_and_checked():
+    """``after: {Pick: [object]}``: a Place comes after a Pick of the same object. The named node
+    must be in the palette and both must have the shared ports; errors name the line."""
+    good = small_palette("palette: p\nnodes:\n  Pick:\n    kind: action\n    ports: {object: {type: object}}\n"
+                         "  Place:\n    kind: action\n    after: {Pick: [object]}\n"
+                         "    ports: {object: {type: object}}\n  Dock: {kind: action}\n"
+                         "  Charge: {kind: action, after: {Dock: []}}\n")
+    assert good.get("Place").after == {"Pick": ("object",)} and good.get("Charge").after == {"Dock": ()}
+    assert good.get("Pick").after == {}
+    assert codes_of("palette: p\nnodes:\n  Charge: {kind: action, after: {Dock: []}}\n") == [("P006", 3)]
+    assert codes_of("palette: p\nnodes:\n  Pick: {kind: action}\n  Place:\n    kind: action\n"
+                    "    after: {Pick: [object]}\n") == [("P006", 6), ("P006", 5)]
+    assert codes_of("palette: p\nnodes:\n  Place: {kind: action, after: Pick}\n") == [("P006", 3)]
+    mobile, arm = find_palette("mobile_base"), find_palette("tabletop_manipulator")
+    assert mobile.get("Charge").after == {"GoToDock": ()} and arm.get("Stack").after == {"Pick": ("object",)}
+
+
 def test_missing_required_fields():
     assert [c for c, _ in codes_of("nodes: {}\n")] == ["P007"]
     assert [c for c, _ in codes_of("palette: p\nnodes:\n  A: {description: x}\n")] == ["P007"]

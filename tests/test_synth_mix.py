@@ -252,7 +252,7 @@ def test_persistent_reasons_are_the_simulators_words():
     import toolkit.sim
 
     source = " ".join(p.read_text() for p in Path(toolkit.sim.__file__).parent.rglob("*.py"))
-    preconditions = [reason for _, _, reason in PRECONDITIONS.values()]
+    preconditions = list(PRECONDITIONS.values())
     for reasons in list(PERSISTENT_REASONS.values()) + [preconditions]:
         for reason in reasons:
             for part in re.split(r"\{\w+\}|\d+(?:\.\d+)?|\bdock\b", reason):  # ports, numbers, the dock

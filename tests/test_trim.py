@@ -99,3 +99,16 @@ def test_trimming_keeps_a_prefix_that_says_everything_and_is_idempotent(used, sa
     if cut.dropped:
         assert set(said) <= set(kept)
     assert trim_after_coverage(cut.text, text, [MOVE]).dropped == []
+
+
+def test_the_only_element_of_a_kept_action_stays():
+    """The leaf the cover guard added after every named value is not trimmed away again (one-shot
+    manip-medium-07 lost its only ``Pick`` so); one the tree also has earlier still goes."""
+    text = "Take the parcel to the meeting room, then come back to reception."
+    dock = ActionSpec("GoToDock")
+    go_on = tree(*moves("meeting", "reception"), '<Sequence><GoToDock/><MoveTo location="kitchen"/></Sequence>')
+    assert trim_after_coverage(go_on, text, [MOVE, dock]).dropped == ["<Sequence>"]
+    assert trim_after_coverage(go_on, text, [MOVE, dock], keep=("MoveTo", "GoToDock")).dropped == []
+    twice = tree('<Sequence><GoToDock/><MoveTo location="meeting"/></Sequence>', *moves("reception"),
+                 '<Sequence><GoToDock/><MoveTo location="kitchen"/></Sequence>')
+    assert trim_after_coverage(twice, text, [MOVE, dock], keep=("GoToDock",)).dropped == ["<Sequence>"]

@@ -51,7 +51,7 @@ RESERVED_ATTRIBUTES = ("name", "ID", "_autoremap") + PRECONDITIONS + POSTCONDITI
 _FORBIDDEN_CHARS = set(" \t\n\r<>&\"'/\\:*?|.")
 
 _PORT_KEYS = ("direction", "type", "required", "default", "description", "cpp_type")
-_NODE_KEYS = ("kind", "description", "ports", "children")
+_NODE_KEYS = ("kind", "description", "ports", "children", "after")
 _PALETTE_KEYS = ("palette", "description", "nodes")
 
 
@@ -108,6 +108,9 @@ class NodeModel:
     builtin: bool = False
     line: int | None = field(default=None, compare=False)
     source: str | None = field(default=None, compare=False)
+    #: set-up steps: node name -> the ports whose values it shares with this one (``Place`` of an
+    #: object comes after a ``Pick`` of that object: ``{"Pick": ("object",)}``; no ports: any one)
+    after: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
     def children_rule(self) -> str:
         low, high = self.min_children, self.max_children
@@ -304,8 +307,47 @@ def _node_from_yaml(name, spec, source: str | None, line: int | None, builtin: b
         port = _port_from_yaml(str(name), port_name, port_spec, source, port_line, problems)
         if port is not None:
             ports[port.name] = port
+    after = _after_from_yaml(what, spec, ports, source, problems)
     return NodeModel(str(name), kind, ports, str(spec.get("description", "") or "").strip(),
-                     low, high, builtin, line, source)
+                     low, high, builtin, line, source, after)
+
+
+def _after_from_yaml(what: str, spec, ports: Mapping[str, PortModel], source: str | None,
+                     problems: list[Diagnostic]) -> dict[str, tuple[str, ...]]:
+    """A node's ``after`` (``{Node: [port, ...]}``): checked here for shape and for this node's own
+    ports; :func:`_check_after` checks the named nodes once every node is read."""
+    raw = spec.get("after")
+    if raw is None:
+        return {}
+    line = spec.line_of("after") if isinstance(spec, SpecMap) else None
+    if not isinstance(raw, dict) or not all(isinstance(v, list) or v is None for v in raw.values()):
+        problems.append(error("P006", f"{what}: after is a mapping of node name to a list of shared ports "
+                                      "(e.g. {Pick: [object]})", file=source, line=line))
+        return {}
+    after = {}
+    for setup, shared in raw.items():
+        shared = tuple(str(port) for port in shared or ())
+        missing = [port for port in shared if port not in ports]
+        if missing:
+            problems.append(error("P006", f"{what}: after {setup} shares {', '.join(missing)}, which it has no "
+                                          "port of", file=source, line=line))
+        after[str(setup)] = shared
+    return after
+
+
+def _check_after(nodes: Mapping[str, NodeModel], source: str | None, problems: list[Diagnostic]) -> None:
+    """Every set-up step a node's ``after`` names is a node of the palette with the shared ports."""
+    for node in nodes.values():
+        for setup, shared in node.after.items():
+            model = nodes.get(setup)
+            if model is None:
+                problems.append(error("P006", f"node {node.name}: after names {setup}, which is not a node of "
+                                              "this palette", file=source, line=node.line))
+                continue
+            missing = [port for port in shared if port not in model.ports]
+            if missing:
+                problems.append(error("P006", f"node {node.name}: after {setup} shares {', '.join(missing)}, "
+                                              f"which {setup} has no port of", file=source, line=node.line))
 
 
 def palette_from_data(data, source: str | None = None, *, builtin: bool = False) -> Palette:
@@ -331,6 +373,7 @@ def palette_from_data(data, source: str | None = None, *, builtin: bool = False)
         node = _node_from_yaml(name, spec, source, line, builtin, problems)
         if node is not None:
             nodes[node.name] = node
+    _check_after(nodes, source, problems)
     if problems:
         raise BtgenError(*problems)
     return Palette(str(data.get("palette")), nodes, str(data.get("description", "") or "").strip(), source)
@@ -353,6 +396,8 @@ def palette_to_data(palette: Palette) -> dict:
             entry["children"] = (node.min_children if node.min_children == node.max_children
                                  else {k: v for k, v in (("min", node.min_children), ("max", node.max_children))
                                        if v is not None})
+        if node.after:
+            entry["after"] = {setup: list(shared) for setup, shared in node.after.items()}
         if node.ports:
             ports = {}
             for port in node.ports.values():

@@ -52,6 +52,7 @@ nodes:
   Charge:
     kind: action
     description: Charge at the dock until the battery is full; FAILURE if the robot is not docked.
+    after: {GoToDock: []}     # set-up step: the robot drove to the dock first
   IsDoorOpen:
     kind: condition
     description: SUCCESS when the door is open.
@@ -60,6 +61,7 @@ nodes:
   OpenDoor:
     kind: action
     description: Open a closed door in front of the robot; FAILURE if it is jammed or out of reach.
+    after: {MoveTo: []}       # set-up step: the robot drove up to the door first
     ports:
       door: {type: door, required: true, description: "Door to open."}
   DetectObject:

@@ -22,12 +22,14 @@ nodes:
   Place:
     kind: action
     description: Carry the held object to a place (bin, zone or table spot) and release it there.
+    after: {Pick: [object]}   # set-up step: the object was picked up first
     ports:
       object: {type: object, required: true, description: "Object being held."}
       target: {type: place, required: true, description: "Where to put it."}
   Stack:
     kind: action
     description: Put the held object on top of another object; FAILURE if the top is occupied or the stack topples.
+    after: {Pick: [object]}
     ports:
       object: {type: object, required: true, description: "Object being held."}
       on: {type: object, required: true, description: "Object to stack it on."}

@@ -52,13 +52,19 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
 ``trim``          ``true`` (default): once the top sequence of a new tree has used every place and
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
-                  description asks for repetition); ``model_info["trimmed"]`` lists them
+                  description asks for repetition), unless one holds the only element of an action
+                  the cover guard requires; ``model_info["trimmed"]`` lists them
 ``cover``         ``true`` (default): when the request's action list names what the task needs
                   (``actions_needed``: benchmark tasks, ``btgen generate --actions``), a new
                   tree's top sequence may not close while one of its actions is unused; a
                   finished tree whose top node is not a sequence and leaves one out is put into
                   a new ``<Sequence>`` and goes on from there (:mod:`toolkit.model.cover`);
                   ``model_info["wrapped"]`` says which
+``place``         ``true`` (default): the leaf the cover guard adds is decoded again where the
+                  model scores its tag best (a set-up step, per the palette's ``after``, only
+                  before what needs it), and a top sequence's set-up leaf written after what
+                  needs it is decoded again before it (:mod:`toolkit.model.placement`);
+                  ``model_info["placed"]`` and ``["ordered"]`` say what moved
 ``retry_once``    ``true`` (default): a repair of a leaf that fails inside a ``RetryUntilSuccessful``
                   (its attempts ran out) is not offered ``RetryUntilSuccessful`` again
                   (:func:`spent_retries`): another retry of the same step nests retries
@@ -279,6 +285,7 @@ class BtgenBot2Generator(Generator):
             if k > 1 and temperature <= 0:
                 temperature = self.sample_temperature
             from ..model.cover import required_leaves
+            from ..model.placement import setup_steps
 
             require = required_leaves(request.actions) \
                 if self.cover and request.actions_needed and grammar is not None and not repair else ()
@@ -299,9 +306,11 @@ class BtgenBot2Generator(Generator):
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
-            placed = self._place_missing(stats, decode, decoder, prompt_ids, require, temperature) \
+            after = setup_steps(request.actions, self.palette) if grammar is not None and not repair else {}
+            placed = self._place_missing(stats, decode, decoder, prompt_ids, require, temperature, after) \
                 if require and self.place else []
             wrapped = self._wrap_uncovered(stats, decode, require, temperature) if require else []
+            ordered = self._order_setups(stats, decode, require, temperature, after) if after and self.place else []
         from .trim import trim_after_coverage
 
         candidates = []
@@ -309,7 +318,7 @@ class BtgenBot2Generator(Generator):
         for sample in stats.samples:
             text = sample.text
             if self.trim and not repair:
-                cut = trim_after_coverage(text, request.description, request.actions)
+                cut = trim_after_coverage(text, request.description, request.actions, keep=require)
                 text = cut.text
                 trimmed.append(cut.dropped)
             candidate = Candidate.from_text(text, sample.seconds, prompt_tokens=stats.prompt_tokens,
@@ -334,6 +343,8 @@ class BtgenBot2Generator(Generator):
             self.model_info["wrapped"] = wrapped
         if placed:
             self.model_info["placed"] = placed
+        if ordered:
+            self.model_info["ordered"] = ordered
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
@@ -367,10 +378,12 @@ class BtgenBot2Generator(Generator):
         return True
 
     @classmethod
-    def _place_missing(cls, stats, decode, decoder, prompt_ids, require, temperature: float) -> list[dict]:
+    def _place_missing(cls, stats, decode, decoder, prompt_ids, require, temperature: float,
+                       after: dict | None = None) -> list[dict]:
         """Give each finished sample that the cover guard redirected a second go (:meth:`_second_go`)
         from the place where the model itself scores the missing leaf's tag best
-        (:mod:`toolkit.model.placement`), when that is not the end where the guard put it. The old
+        (:mod:`toolkit.model.placement`; a set-up step, per ``after``, only before what needs it),
+        when that is not the end where the guard put it. The old
         answer drafts the new one: after the leaf it mostly goes on as before. What was moved is
         returned (sample, leaf, character offset of the new place)."""
         from ..model.placement import placed_name, ranked_insertions
@@ -380,7 +393,7 @@ class BtgenBot2Generator(Generator):
             if sample.redirected is None or not sample.finished or sample.closed or stats.timed_out:
                 continue
             t0 = time.perf_counter()
-            ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected)
+            ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected, after)
             scoring = time.perf_counter() - t0
             for _, point in ranked:
                 if point.at_end:
@@ -392,6 +405,27 @@ class BtgenBot2Generator(Generator):
                 if kept:
                     moved.append({"sample": i, "leaf": placed_name(point.continuation), "at": point.cut})
                 break
+        return moved
+
+    @classmethod
+    def _order_setups(cls, stats, decode, require, temperature: float, after: dict) -> list[dict]:
+        """Give each finished sample whose top sequence has a set-up step after what needs it
+        (:func:`~toolkit.model.placement.misplaced_setup`: ``after`` is the palette's, as from
+        :func:`~toolkit.model.placement.setup_steps`) a second go (:meth:`_second_go`) with that
+        step written first, before the child that needs it; the old answer drafts the new one.
+        What was moved is returned (sample, leaf, character offset of the new place)."""
+        from ..model.placement import misplaced_setup, placed_name
+
+        moved = []
+        for i, sample in enumerate(stats.samples):
+            found = misplaced_setup(sample.text, after) if sample.finished and not sample.closed else None
+            if found is None or stats.timed_out:
+                continue
+            cut, leaf = found
+            indent = re.match(r"[ ]*", sample.text[cut:]).group(0)
+            if cls._second_go(stats, i, decode, sample.text[:cut] + indent + leaf, require, temperature,
+                              hint=sample.token_ids):
+                moved.append({"sample": i, "leaf": placed_name(leaf), "at": cut})
         return moved
 
     @classmethod

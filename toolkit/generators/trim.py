@@ -12,7 +12,10 @@ children have used every value the description names, each as many times as it n
 children that use a world value are dropped. Children with no world value stay (``OpenGripper``
 after carrying the cube over the bin). Nothing is trimmed when the description asks for
 repetition ("twice", "again", "until", "every", ...), when it names no value, or when the top
-node is not a sequence.
+node is not a sequence. A child that holds the tree's only element of one of ``keep`` (the
+actions the cover guard made the tree use, :mod:`toolkit.model.cover`) stays: trimming it
+would undo the guard (``manip-medium-07`` one-shot: the ``Pick`` the guard added after the
+fallback that places the cube was dropped as a step after every named value).
 """
 
 from __future__ import annotations
@@ -38,9 +41,10 @@ class Trimmed:
     dropped: list[str] = field(default_factory=list)
 
 
-def trim_after_coverage(tree: str, description: str, actions: Sequence) -> Trimmed:
+def trim_after_coverage(tree: str, description: str, actions: Sequence, keep: Sequence[str] = ()) -> Trimmed:
     """``tree`` without the top sequence's children that come after it has used every named value
-    (each as often as ``description`` names it) and that use a world value themselves."""
+    (each as often as ``description`` names it) and that use a world value themselves, unless one
+    holds the only element of an action named in ``keep``."""
     if REPETITION.search(description):
         return Trimmed(tree)
     named = named_values(description, actions)
@@ -72,6 +76,7 @@ def trim_after_coverage(tree: str, description: str, actions: Sequence) -> Trimm
         return Trimmed(tree)
     drop = [child for child in later
             if any(use_counts(etree.tostring(child, encoding="unicode", with_tail=False), world).values())]
+    drop = _sparing(top, drop, keep)
     if not drop:
         return Trimmed(tree)
     closing = children[-1].tail
@@ -82,3 +87,22 @@ def trim_after_coverage(tree: str, description: str, actions: Sequence) -> Trimm
     kept = [child for child in top if isinstance(child.tag, str)]
     kept[-1].tail = closing
     return Trimmed(etree.tostring(root, encoding="unicode"), dropped)
+
+
+def _sparing(top, drop: list, keep: Sequence[str]) -> list:
+    """``drop`` less the children whose removal would leave ``top`` without an element of ``keep``
+    that it has now (looked at in order, each after the ones before it are gone)."""
+    if not keep:
+        return drop
+
+    def names(elements) -> set:
+        return {element.tag for child in elements for element in child.iter() if isinstance(element.tag, str)}
+
+    children = [child for child in top if isinstance(child.tag, str)]
+    wanted = set(keep) & names(children)
+    gone: list = []
+    for child in drop:
+        rest = [c for c in children if c is not child and all(c is not g for g in gone)]
+        if wanted <= names(rest):
+            gone.append(child)
+    return gone

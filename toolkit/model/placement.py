@@ -17,6 +17,11 @@ answer is written again from the best place (``prefix`` of
 :meth:`~toolkit.model.decode.Decoder.sample`, the guard still on) unless the best is the end. What
 follows the inserted leaf is the model's own again: it may go on with the rest of the old answer,
 or leave out what the leaf replaces.
+
+A leaf that is another node's set-up step (the palette's ``after``: ``Pick`` before ``Place``,
+``GoToDock`` before ``Charge``) has only the places before the first element of a node that comes
+after it (:func:`before_dependents`): the model scored the ``Pick`` that one-shot
+``manip-medium-07`` left out best after the fallback that places the cube, where it cannot help.
 """
 
 from __future__ import annotations
@@ -89,19 +94,116 @@ def placed_name(text_after: str) -> str | None:
     return found.group(1) if found else None
 
 
-def ranked_insertions(decoder, prompt_ids: list[int], row: list[int], redirected: int) -> list[tuple[float, Insertion]]:
+def setup_steps(actions, palette=None) -> dict[str, dict]:
+    """``name -> set-up step -> the ports they share`` (the palette's ``after``) for the offered
+    actions that have any: from ``palette`` when given, else from the first shipped palette with a
+    node of that name and kind."""
+    from .grammar import _shipped_models
+
+    found = {}
+    for action in actions:
+        model = palette.get(action.name) if palette is not None else None
+        if model is None:
+            model = next((m for m in _shipped_models(action.name) if m.kind == action.kind), None)
+        if model is not None and model.after:
+            found[action.name] = dict(model.after)
+    return found
+
+
+def before_dependents(points: list[Insertion], text: str, name: str, after: dict) -> list[Insertion]:
+    """Those of ``points`` no later than the first element in ``text`` of a node that comes after
+    ``name`` (``after`` as from :func:`setup_steps`): a set-up step goes before what needs it."""
+    dependents = sorted(step for step, setups in after.items() if name in setups)
+    if not dependents:
+        return points
+    first = re.search(r"<(?:" + "|".join(map(re.escape, dependents)) + r")[\s/>]", text)
+    return points if first is None else [point for point in points if point.cut <= first.start()]
+
+
+def ranked_insertions(decoder, prompt_ids: list[int], row: list[int], redirected: int,
+                      after: dict | None = None) -> list[tuple[float, Insertion]]:
     """The :func:`insertion_points` of the leaf the cover guard wrote at token ``redirected`` of
-    ``row``, with their scores (:meth:`~toolkit.model.decode.Decoder.continuation_scores`), best
-    first; empty when that leaf or a place for it cannot be read."""
+    ``row`` (only those :func:`before_dependents` keeps, with ``after``), with their scores
+    (:meth:`~toolkit.model.decode.Decoder.continuation_scores`), best first; empty when that leaf
+    or a place for it cannot be read, or when the end is the only place."""
     tokenizer = decoder.tokenizer
     name = placed_name(tokenizer.decode(row[redirected:], skip_special_tokens=True))
     if name is None:
         return []
     text = tokenizer.decode(row[:redirected], skip_special_tokens=True)
     boundaries = token_boundaries(tokenizer, row[:redirected])
-    points = [p for p in insertion_points(text, name) if p.cut in boundaries]
-    if not any(p.at_end for p in points) or len(points) < 2:
+    every = [p for p in insertion_points(text, name) if p.cut in boundaries]
+    points = before_dependents(every, text, name, after or {})
+    if not points or not any(p.at_end for p in every) or (len(points) < 2 and points[0].at_end):
         return []
     cuts = [(boundaries[p.cut], tokenizer(p.continuation, add_special_tokens=False)["input_ids"]) for p in points]
     scores = decoder.continuation_scores(prompt_ids, row, cuts)
     return sorted(zip(scores, points), key=lambda item: (-item[0], item[1].cut))
+
+
+@dataclass(frozen=True)
+class _Child:
+    """One child of the top sequence in an answer's text: where it starts (its line) and ends, its
+    own tag, and every element in it (name, attributes, offset)."""
+
+    line_start: int
+    start: int
+    end: int
+    elements: list
+
+
+def _top_children(text: str) -> list[_Child] | None:
+    """The top sequence's children in ``text`` (a finished answer); None when the top is not a sequence."""
+    from .repeats import SEQUENCES
+    from .textscan import ANY_TAG, ATTRIBUTE
+
+    children: list[_Child] = []
+    depth = 0
+    top = None
+    for tag in ANY_TAG.finditer(text):
+        closing, name, attributes, empty = tag.groups()
+        if closing:
+            depth -= 1
+            if depth == 3 and children:
+                children[-1] = _Child(children[-1].line_start, children[-1].start, tag.end(), children[-1].elements)
+            continue
+        if depth == 2 and top is None:
+            top = name
+        elif depth >= 3:
+            if top not in SEQUENCES:
+                return None
+            if depth == 3:
+                line_start = text.rfind("\n", 0, tag.start()) + 1
+                children.append(_Child(line_start, tag.start(), tag.end(), []))
+            children[-1].elements.append((name, dict(ATTRIBUTE.findall(attributes)), tag.start()))
+        if not empty:
+            depth += 1
+    return children if top in SEQUENCES else None
+
+
+def misplaced_setup(text: str, after: dict) -> tuple[int, str] | None:
+    """A set-up step the top sequence has after what needs it: ``(cut, leaf)`` for the first child
+    of the top sequence that is a lone set-up leaf (``after`` as in a palette: node -> set-up node
+    -> shared ports) of an element in an earlier child with the same shared values, when no such
+    set-up element comes before that element. Only a set-up leaf the pair pins down counts: all its
+    ports are shared ones (``Pick`` of the placed object, ``GoToDock``), not ``OpenDoor``'s
+    ``MoveTo`` to anywhere. ``text[:cut]`` ends just before that earlier child's
+    line and ``leaf`` is the set-up leaf's own text: decoded again from there, the answer does
+    the set-up first (one-shot ``manip-medium-07`` wrote its ``Pick`` after the fallback that
+    places the cube)."""
+    children = _top_children(text) if after else None
+    for j, late in enumerate(children or ()):
+        name, values, _ = late.elements[0]
+        if len(late.elements) != 1:
+            continue
+        for earlier in children[:j]:
+            for dependent, attributes, offset in earlier.elements:
+                shared = after.get(dependent, {}).get(name)
+                if shared is None or any(attributes.get(p) != values.get(p) for p in shared) \
+                        or set(values) - set(shared) - {"name"}:
+                    continue  # not its set-up, or one the pair does not pin down (a MoveTo somewhere)
+                done = any(other == name and all(a.get(p) == values.get(p) for p in shared)
+                           for child in children for other, a, at in child.elements if at < offset)
+                if not done:
+                    return earlier.line_start, text[late.start:late.end]
+    return None

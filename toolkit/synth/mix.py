@@ -78,14 +78,14 @@ PERSISTENT_REASONS: dict[str, tuple[str, ...]] = {
 }
 
 
-#: a failing step -> (the step that sets up its precondition, the ports the two share, the
-#: simulator's reason when the set-up is missing: ``{port}`` is the failing leaf's port value,
-#: ``{distance}`` a distance in metres)
-PRECONDITIONS: dict[str, tuple[str, tuple[str, ...], str]] = {
-    "Place": ("Pick", ("object",), "the gripper does not hold {object}"),
-    "Stack": ("Pick", ("object",), "the gripper does not hold {object}"),
-    "Charge": ("GoToDock", (), "not at the dock ({distance} m away)"),
-    "OpenDoor": ("MoveTo", (), "door {door} is out of reach ({distance} m away, reach 1.5 m)"),
+#: a failing step -> the simulator's reason when its set-up step (the palette's ``after``: ``Pick``
+#: before ``Place``, ``GoToDock`` before ``Charge``) is missing: ``{port}`` is the failing leaf's
+#: port value, ``{distance}`` a distance in metres
+PRECONDITIONS: dict[str, str] = {
+    "Place": "the gripper does not hold {object}",
+    "Stack": "the gripper does not hold {object}",
+    "Charge": "not at the dock ({distance} m away)",
+    "OpenDoor": "door {door} is out of reach ({distance} m away, reach 1.5 m)",
 }
 
 
@@ -226,7 +226,7 @@ def precondition_record(record: dict, palette, rng: random.Random) -> dict | Non
         siblings = _siblings(ablated.trees[tree_index].children, path)
         setup, step = siblings[path[-1]], siblings[path[-1] + 1]
         try:
-            reason = PRECONDITIONS[step.type_id][2].format(**step.port_attributes(),
+            reason = PRECONDITIONS[step.type_id].format(**step.port_attributes(),
                                                            distance=f"{rng.uniform(2.0, 9.0):.1f}")
         except KeyError:   # the step lacks the port its reason names
             continue
@@ -239,7 +239,8 @@ def precondition_record(record: dict, palette, rng: random.Random) -> dict | Non
 
 
 def _precondition_sites(children: list[Node], prefix: tuple[int, ...], palette):
-    """Index paths of set-up steps that a later sibling in the same sequence needs (see :data:`PRECONDITIONS`)."""
+    """Index paths of set-up steps that a later sibling in the same sequence needs (the palette's
+    ``after``, for the steps :data:`PRECONDITIONS` has a reason for)."""
     from ..model.repeats import SEQUENCES
 
     for index, node in enumerate(children):
@@ -248,10 +249,10 @@ def _precondition_sites(children: list[Node], prefix: tuple[int, ...], palette):
             kids = node.children
             for i in range(len(kids) - 1):
                 setup, step = kids[i], kids[i + 1]
-                need = PRECONDITIONS.get(step.type_id or "")
-                if need and setup.type_id == need[0] and _is_action_leaf(setup, palette) \
-                        and _is_action_leaf(step, palette) and all(
-                            setup.port_attributes().get(p) == step.port_attributes().get(p) for p in need[1]):
+                model = palette.get(step.type_id or "") if step.type_id in PRECONDITIONS else None
+                shared = model.after.get(setup.type_id or "") if model is not None else None
+                if shared is not None and _is_action_leaf(setup, palette) and _is_action_leaf(step, palette) \
+                        and all(setup.port_attributes().get(p) == step.port_attributes().get(p) for p in shared):
                     yield path + (i,)
         yield from _precondition_sites(node.children, path, palette)
 
