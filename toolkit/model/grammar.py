@@ -120,12 +120,19 @@ def child_rules_for(actions, palette=None) -> dict[str, tuple[int, int | None]]:
     for action in actions:
         if action.kind not in ("control", "decorator"):
             continue
-        model = palette.get(action.name) if palette is not None else None
-        if model is None:
-            model = next((m for m in _shipped_models(action.name) if m.kind == action.kind), None)
+        model = node_model_for(action, palette)
         if model is not None:
             rules[action.name] = (model.min_children, model.max_children)
     return rules
+
+
+def node_model_for(action, palette=None):
+    """The palette node of an offered action: ``palette``'s when given and it has one, else the
+    first shipped palette's node of that name and kind; None when there is none."""
+    model = palette.get(action.name) if palette is not None else None
+    if model is None:
+        model = next((m for m in _shipped_models(action.name) if m.kind == action.kind), None)
+    return model
 
 
 def _shipped_models(name: str) -> list:

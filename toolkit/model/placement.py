@@ -98,13 +98,11 @@ def setup_steps(actions, palette=None) -> dict[str, dict]:
     """``name -> set-up step -> the ports they share`` (the palette's ``after``) for the offered
     actions that have any: from ``palette`` when given, else from the first shipped palette with a
     node of that name and kind."""
-    from .grammar import _shipped_models
+    from .grammar import node_model_for
 
     found = {}
     for action in actions:
-        model = palette.get(action.name) if palette is not None else None
-        if model is None:
-            model = next((m for m in _shipped_models(action.name) if m.kind == action.kind), None)
+        model = node_model_for(action, palette)
         if model is not None and model.after:
             found[action.name] = dict(model.after)
     return found
@@ -141,10 +139,10 @@ def ranked_insertions(decoder, prompt_ids: list[int], row: list[int], redirected
     return sorted(zip(scores, points), key=lambda item: (-item[0], item[1].cut))
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Child:
-    """One child of the top sequence in an answer's text: where it starts (its line) and ends, its
-    own tag, and every element in it (name, attributes, offset)."""
+    """One child of the top sequence in an answer's text: where its line and its tag start, where
+    it ends, and every element in it (name, attributes, offset)."""
 
     line_start: int
     start: int
@@ -165,7 +163,7 @@ def _top_children(text: str) -> list[_Child] | None:
         if closing:
             depth -= 1
             if depth == 3 and children:
-                children[-1] = _Child(children[-1].line_start, children[-1].start, tag.end(), children[-1].elements)
+                children[-1].end = tag.end()
             continue
         if depth == 2 and top is None:
             top = name

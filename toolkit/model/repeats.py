@@ -183,12 +183,13 @@ class RepeatGuard:
 
     def rule(self, text: str, values) -> tuple[str, list[int]] | None:
         """None (no say) or ``("refuse", ids)`` for the token after ``text``."""
-        tag = self.refused_tag(text, values)
+        policy = _policy(values)
+        tag = self.refused_tag(text, policy)
         if tag is not None:
             typed, name = tag
-            kept = [n for n in _policy(values).names if n != name and n.startswith(typed)]
+            kept = [n for n in policy.names if n != name and n.startswith(typed)]
             return self._refuse({name}, typed, kept, _TAG_ENDS, _leads_to_name)
-        found = self.refused_values(text, values)
+        found = self.refused_values(text, policy)
         if found is None:
             return None
         typed, allowed, refused = found
