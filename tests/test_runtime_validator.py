@@ -299,3 +299,42 @@ def test_a_stall_that_the_tree_recovers_from_asks_for_no_repair():
     assert result.success and result.stalls == 1 and result.repairs == [] and generator.requests == []
     [stall] = [f for f in result.failures if f["path"] == "Main/Sequence/Fallback/Wait"]
     assert stall["reason"].startswith("stalled") and stall["recovered"]
+
+
+# --------------------------------------------------------------------------- a control node that fails on its own
+TAKING_TURNS = ('<root BTCPP_format="4"><BehaviorTree ID="Main"><RecoveryNode number_of_retries="5">'
+                '<MoveTo location="kitchen"/><RoundRobin><Spin/><BackUp backup_dist="0.3"/><ClearEntireCostmap/>'
+                '</RoundRobin></RecoveryNode></BehaviorTree></root>')
+
+
+def test_a_round_robin_that_runs_out_is_repaired_in_its_own_place():
+    """Nav2's RoundRobin without wrap_around returns FAILURE after its last child, even a successful one:
+    no leaf fails, so before this the root failed with no repair asked (nav-hard-05's one-shot tree)."""
+    nav = task("nav-hard-05")
+    flaky = scenario(nav, "flaky_planner")
+    plain = run_episode(TAKING_TURNS, nav, 0, scenario=flaky)
+    assert not plain.success and plain.node_status["Main/RecoveryNode/RoundRobin"] == "FAILURE"
+    generator = ScriptedRepairs('<root BTCPP_format="4"><BehaviorTree ID="Repair"><ClearEntireCostmap/>'
+                                '</BehaviorTree></root>')
+    result = run_episode(TAKING_TURNS, nav, 0, scenario=flaky, repairer=RuntimeValidator(generator, nav))
+    assert result.success, result.outcome
+    [repair] = result.repairs
+    assert repair["accepted"] and repair["path"] == "Main/RecoveryNode/RoundRobin" and repair["node"] == "RoundRobin"
+    assert repair["before"].startswith("<RoundRobin>") and repair["after"] == "<ClearEntireCostmap/>"
+    assert "on its own" in repair["reason"]
+    [request] = generator.requests
+    assert request.failure["node"] == "RoundRobin" and "on its own" in request.failure["reason"]
+    assert "<RoundRobin>" not in repair["tree"]
+
+
+def test_a_failure_is_offered_once_where_it_starts():
+    """The Sequence above a failing leaf fails in the same tick; it is not asked about again."""
+    nav = task("nav-hard-10")
+    wrapped = ('<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence><MoveTo location="loading"/>'
+               '</Sequence></BehaviorTree></root>')
+    unoffered = '<root BTCPP_format="4"><BehaviorTree ID="Repair"><Spin spin_dist="1.57"/></BehaviorTree></root>'
+    generator = ScriptedRepairs(unoffered)
+    result = run_episode(wrapped, nav, 0, scenario=scenario(nav, "north_passage_blocked"),
+                         repairer=RuntimeValidator(generator, nav, max_repairs=3))
+    assert not result.success
+    assert [r["path"] for r in result.repairs] == ["Main/Sequence/MoveTo"] and len(generator.requests) == 1

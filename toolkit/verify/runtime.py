@@ -14,11 +14,16 @@ moment it returns, before any parent has acted on it:
    triggers nothing: the tree's own recovery logic runs as written. The
    prediction is made when the failure happens, so two cases are out of its
    sight: a Fallback whose remaining alternatives all turn out SKIPPED, and a
-   ParallelAll that fails only once its last child finishes; there the root
-   fails without a repair being asked.
-2. **Only a failure that would make the root FAIL is repaired.** Only leaves
-   (actions and conditions) are repaired; a control node's failure originates
-   in a leaf that was offered the repair first.
+   ParallelAll that fails only once its last child finishes; there the control
+   node's own failure is offered the repair (2).
+2. **Only a failure that would make the root FAIL is repaired.** Leaves
+   (actions and conditions) are offered the repair first. A control node's
+   failure is offered one only when nothing below it was offered one in the
+   same tick: it failed on its own (a RoundRobin without ``wrap_around`` that
+   reached its last child, a Timeout that ran out, a Fallback whose remaining
+   alternatives were all SKIPPED, a ParallelAll that failed when its last
+   child finished); then the control node, finished and halted, is what is
+   replaced.
 3. **The repair.** The failure record (node path, ancestors, resolved ports,
    blackboard snapshot, the reason the skill gave, e.g. "corridor
    north_passage blocked") and the task context go to the generator as a
@@ -208,6 +213,9 @@ class RuntimeValidator:
         self.palette = None
         self.skills = None
         self.request = None
+        #: the nodes offered a repair in tick ``_offered_tick`` (a failure is offered once, where it starts)
+        self._offered: list[TreeNode] = []
+        self._offered_tick = -1
 
     # --- wiring ----------------------------------------------------------------------
     def attach(self, tree, document: Document, palette, skills) -> None:
@@ -255,13 +263,21 @@ class RuntimeValidator:
 
     # --- the splice point --------------------------------------------------------------
     def intercept(self, node: TreeNode) -> Status | None:
-        if node.children or len(self.repairs) >= self.max_repairs or not escapes(node):
+        if len(self.repairs) >= self.max_repairs or not escapes(node):
             return None
+        if self._offered_tick != self.tree.tick_count:
+            self._offered, self._offered_tick = [], self.tree.tick_count
+        if node.children and any(_below(offered, node) for offered in self._offered):
+            return None   # the failure started in a node below, which was offered the repair
+        self._offered.append(node)
         element = self._elements.get(id(node.element)) if node.element is not None else None
         if element is None:
             return None
+        reason = getattr(node, "failure_reason", None)
+        if reason is None and node.children:
+            reason = f"{node.registration_id} returned FAILURE on its own: no node below it failed in this tick"
         repair = Repair(self.tree.tick_count, self.tree.clock.now_ms(), node.path, node.registration_id,
-                        getattr(node, "failure_reason", None), before=serialize_node(element))
+                        reason, before=serialize_node(element))
         self.repairs.append(repair)
         new = self._regenerate(node, element, repair)
         if new is None:
@@ -278,7 +294,9 @@ class RuntimeValidator:
         from .validator import ValidationOptions, validate_text
 
         current = serialize(self.document)
-        request = replace(self.request, kind="repair", failure=failure_record(node, self.tree), tree=current,
+        failure = failure_record(node, self.tree)
+        failure["reason"] = failure["reason"] or repair.reason
+        request = replace(self.request, kind="repair", failure=failure, tree=current,
                           seed=self.seed + len(self.repairs), prompt=None)
         request.prompt = request.rendered_prompt()
         started = time.perf_counter()
@@ -313,6 +331,16 @@ class RuntimeValidator:
         repair.tree = serialize(self.document)
         repair.accepted = True
         return new
+
+
+def _below(node: TreeNode, ancestor: TreeNode) -> bool:
+    """Is ``node`` in ``ancestor``'s subtree, below it?"""
+    parent = node.parent
+    while parent is not None:
+        if parent is ancestor:
+            return True
+        parent = parent.parent
+    return False
 
 
 def _walk(element: Node):
