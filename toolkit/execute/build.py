@@ -69,7 +69,8 @@ def graft(tree: ExecTree, old: TreeNode, document: Document, element: Node, pale
     The new subtree shares ``old``'s blackboard, clock and parent; its nodes get
     fresh UIDs after the tree's last and label paths under the parent's. ``old``
     (a leaf, or a subtree that leaves the tree whole) must not be RUNNING (the
-    runtime validator grafts in place of a node that has just failed). SubTrees the element uses are looked up in ``document``.
+    runtime validator grafts in place of a node that has just failed). SubTrees
+    the element uses are looked up in ``document``.
     Raises :class:`TreeBuildError` when BT.CPP would refuse the subtree.
     """
     if old.status is RUNNING:
@@ -86,15 +87,9 @@ def graft(tree: ExecTree, old: TreeNode, document: Document, element: Node, pale
     else:
         new.parent = parent
         parent.children[parent.children.index(old)] = new
-    gone = {id(node) for node in _subtree(old)}
+    gone = {id(node) for node in old.subtree()}
     tree.nodes[:] = [node for node in tree.nodes if id(node) not in gone]
     return new
-
-
-def _subtree(node: TreeNode):
-    yield node
-    for child in node.children:
-        yield from _subtree(child)
 
 
 class _Builder:

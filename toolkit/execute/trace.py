@@ -102,13 +102,7 @@ def resolved_ports(node: TreeNode) -> dict[str, Any]:
 
 def ancestor_paths(node: TreeNode) -> list[str]:
     """The paths of ``node``'s ancestors, root first."""
-    ancestors = []
-    parent = node.parent
-    while parent is not None:
-        ancestors.append(parent.path)
-        parent = parent.parent
-    ancestors.reverse()
-    return ancestors
+    return [ancestor.path for ancestor in node.ancestors()][::-1]
 
 
 class Tracer:

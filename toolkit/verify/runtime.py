@@ -173,10 +173,14 @@ def _find_parent(document: Document, target: Node) -> tuple[Node | None, int]:
 
 
 def failure_record(node: TreeNode, tree) -> dict[str, Any]:
-    """What a repair request's ``### Failure:`` block says about ``node``'s failure in ``tree``."""
+    """What a repair request's ``### Failure:`` block says about ``node``'s failure in ``tree``; a control
+    node has no skill to say why, so its reason says that it failed on its own."""
+    reason = getattr(node, "failure_reason", None)
+    if reason is None and node.children:
+        reason = f"{node.registration_id} returned FAILURE on its own: no node below it failed in this tick"
     return {"path": node.path, "node": node.registration_id, "name": node.name,
             "ancestors": ancestor_paths(node), "ports": resolved_ports(node),
-            "blackboard": node.blackboard.snapshot(), "reason": getattr(node, "failure_reason", None),
+            "blackboard": node.blackboard.snapshot(), "reason": reason,
             "tick": tree.tick_count, "time_ms": tree.clock.now_ms()}
 
 
@@ -267,25 +271,23 @@ class RuntimeValidator:
             return None
         if self._offered_tick != self.tree.tick_count:
             self._offered, self._offered_tick = [], self.tree.tick_count
-        if node.children and any(_below(offered, node) for offered in self._offered):
+        if node.children and any(node is above for offered in self._offered for above in offered.ancestors()):
             return None   # the failure started in a node below, which was offered the repair
         self._offered.append(node)
         element = self._elements.get(id(node.element)) if node.element is not None else None
         if element is None:
             return None
-        reason = getattr(node, "failure_reason", None)
-        if reason is None and node.children:
-            reason = f"{node.registration_id} returned FAILURE on its own: no node below it failed in this tick"
+        failure = failure_record(node, self.tree)
         repair = Repair(self.tree.tick_count, self.tree.clock.now_ms(), node.path, node.registration_id,
-                        reason, before=serialize_node(element))
+                        failure["reason"], before=serialize_node(element))
         self.repairs.append(repair)
-        new = self._regenerate(node, element, repair)
+        new = self._regenerate(node, element, repair, failure)
         if new is None:
             return None
         node.repaired = True
         return new.execute_tick()
 
-    def _regenerate(self, node: TreeNode, element: Node, repair: Repair) -> TreeNode | None:
+    def _regenerate(self, node: TreeNode, element: Node, repair: Repair, failure: dict) -> TreeNode | None:
         from dataclasses import replace
 
         from ..bench.attempt import call_with_budget
@@ -294,8 +296,6 @@ class RuntimeValidator:
         from .validator import ValidationOptions, validate_text
 
         current = serialize(self.document)
-        failure = failure_record(node, self.tree)
-        failure["reason"] = failure["reason"] or repair.reason
         request = replace(self.request, kind="repair", failure=failure, tree=current,
                           seed=self.seed + len(self.repairs), prompt=None)
         request.prompt = request.rendered_prompt()
@@ -331,16 +331,6 @@ class RuntimeValidator:
         repair.tree = serialize(self.document)
         repair.accepted = True
         return new
-
-
-def _below(node: TreeNode, ancestor: TreeNode) -> bool:
-    """Is ``node`` in ``ancestor``'s subtree, below it?"""
-    parent = node.parent
-    while parent is not None:
-        if parent is ancestor:
-            return True
-        parent = parent.parent
-    return False
 
 
 def _walk(element: Node):

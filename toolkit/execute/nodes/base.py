@@ -15,7 +15,7 @@ Leaf bases reproduce ``SyncActionNode`` (must never return RUNNING) and
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Iterator
 
 from ...palette import NodeModel
 from ...porttypes import blackboard_key
@@ -66,6 +66,19 @@ class TreeNode:
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.path} {self.status}>"
+
+    def ancestors(self) -> Iterator["TreeNode"]:
+        """The nodes above this one, its parent first."""
+        parent = self.parent
+        while parent is not None:
+            yield parent
+            parent = parent.parent
+
+    def subtree(self) -> Iterator["TreeNode"]:
+        """This node and every node below it, depth first."""
+        yield self
+        for child in self.children:
+            yield from child.subtree()
 
     # --- the tick ---------------------------------------------------------------
     def execute_tick(self) -> Status:
