@@ -312,3 +312,28 @@ def test_spent_retries_reads_the_failing_path():
     assert spent_retries({"path": "MainTree/Sequence/Pick"}) == frozenset()
     assert spent_retries({"path": "MainTree/RetryUntilSuccessful"}) == frozenset()   # the failing node itself
     assert spent_retries(None) == spent_retries({}) == frozenset()
+
+
+def test_grounded_number_ports_take_only_the_stated_quantities(compiler):
+    """"below half" and "back up 30 cm": the grammar of grounded actions writes 0.5 and 0.3 there,
+    not 0.5555 or 2, and a pointer stays possible; the same port without grounding takes any number."""
+    from toolkit.generators.quantities import grounded_numbers
+
+    actions, _ = task_case("nav-hard-05")
+    actions = [a for a in actions if a.name in ("BackUp", "MoveTo")]
+    grounded = grounded_numbers("Drive to the kitchen; when it fails, back up 30 cm and try again.", actions)
+
+    def accepts(ebnf: str, element: str) -> bool:
+        matcher = xgr.GrammarMatcher(compiler.compile_grammar(ebnf), terminate_without_stop_token=True)
+        doc = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree">{element}</BehaviorTree></root>'
+        return matcher.accept_string(doc) and matcher.is_completed()
+
+    assert accepts(compile_ebnf(grounded), '<BackUp backup_dist="0.3"/>')
+    assert accepts(compile_ebnf(grounded), '<BackUp backup_dist="{dist}"/>')
+    assert not accepts(compile_ebnf(grounded), '<BackUp backup_dist="2"/>')
+    assert accepts(compile_ebnf(actions), '<BackUp backup_dist="2"/>')
+    timeout = '<Timeout msec="{}"><MoveTo location="kitchen"/></Timeout>'
+    stated = {"msec": ["30000"]}
+    assert accepts(compile_ebnf(actions, stated=stated), timeout.format("30000"))
+    assert not accepts(compile_ebnf(actions, stated=stated), timeout.format("5000"))
+    assert accepts(compile_ebnf(actions), timeout.format("5000"))

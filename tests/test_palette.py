@@ -211,3 +211,15 @@ def test_readme_documents_every_diagnostic_code():
 @pytest.mark.parametrize("tag", ["Action", "Condition", "Control", "Decorator"])
 def test_explicit_tags_cannot_be_node_names(tag):
     assert codes_of(f"palette: p\nnodes:\n  {tag}: {{kind: action}}\n") == [("P008", 3)]
+
+
+def test_a_number_port_declares_what_it_measures_with_unit():
+    """``unit`` (``toolkit.porttypes.UNITS``) is for number ports; it survives a YAML round trip."""
+    text = ("palette: p\nnodes:\n  Wait:\n    kind: action\n    ports:\n"
+            "      wait_duration: {type: double, unit: s}\n")
+    palette = small_palette(text)
+    assert palette.get("Wait").ports["wait_duration"].unit == "s"
+    again = palette_from_data(load_yaml_text(palette_to_yaml(palette), "again.yaml"), "again.yaml")
+    assert again.get("Wait").ports["wait_duration"].unit == "s"
+    assert codes_of(text.replace("unit: s", "unit: parsecs")) == [("P006", 6)]
+    assert codes_of(text.replace("type: double", "type: string")) == [("P006", 6)]

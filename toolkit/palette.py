@@ -50,7 +50,7 @@ RESERVED_ATTRIBUTES = ("name", "ID", "_autoremap") + PRECONDITIONS + POSTCONDITI
 
 _FORBIDDEN_CHARS = set(" \t\n\r<>&\"'/\\:*?|.")
 
-_PORT_KEYS = ("direction", "type", "required", "default", "description", "cpp_type")
+_PORT_KEYS = ("direction", "type", "required", "default", "description", "cpp_type", "unit")
 _NODE_KEYS = ("kind", "description", "ports", "children", "after")
 _PALETTE_KEYS = ("palette", "description", "nodes")
 
@@ -82,6 +82,8 @@ class PortModel(PortDirection):
     description: str = ""
     cpp_type: str | None = None
     line: int | None = field(default=None, compare=False)
+    #: what a number on this port measures (``toolkit.generators.quantities.UNITS``), or ""
+    unit: str = ""
 
     def check_literal(self, value: str) -> str | None:
         """Why a literal (non-``{key}``) value cannot be given to this port, or None."""
@@ -259,8 +261,18 @@ def _port_from_yaml(node_name: str, port_name, spec, source: str | None, line: i
         # defaults such as `numeric_limits<double>::infinity()` as text.
     description = spec.get("description", "")
     cpp_type = spec.get("cpp_type")
+    unit = spec.get("unit", "")
+    if unit:
+        problem = None
+        if unit not in porttypes.UNITS:
+            problem = f"unit must be one of {', '.join(porttypes.UNITS)}, not {unit!r}"
+        elif type_name not in ("double", "int", "unsigned"):
+            problem = f"a unit is for a number port (double, int, unsigned), not a {type_name} one"
+        if problem:
+            problems.append(error("P006", f"{where}: {problem}", file=source, line=spec.line_of("unit")))
+            unit = ""
     return PortModel(str(port_name), direction, type_name, values, required, default,
-                     str(description or "").strip(), str(cpp_type) if cpp_type else None, line)
+                     str(description or "").strip(), str(cpp_type) if cpp_type else None, line, str(unit or ""))
 
 
 def _node_from_yaml(name, spec, source: str | None, line: int | None, builtin: bool,
@@ -416,6 +428,8 @@ def palette_to_data(palette: Palette) -> dict:
                     spec["default"] = port.default
                 if port.description:
                     spec["description"] = port.description
+                if port.unit:
+                    spec["unit"] = port.unit
                 ports[port.name] = spec
             entry["ports"] = ports
         nodes[node.name] = entry

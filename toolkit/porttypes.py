@@ -22,6 +22,10 @@ import re
 SCALARS = ("string", "int", "unsigned", "double", "bool")
 SPECIAL = ("any", "NodeStatus", "enum")
 
+#: what a number port may say it measures (a palette port's ``unit``): a fraction of a whole (0 to 1),
+#: seconds, milliseconds, metres, metres per second, radians, hertz
+UNITS = ("fraction", "s", "ms", "m", "m/s", "rad", "Hz")
+
 NODE_STATUS_VALUES = ("IDLE", "RUNNING", "SUCCESS", "FAILURE", "SKIPPED")
 
 #: canonical type -> the C++ spelling written into a TreeNodesModel file.

@@ -26,18 +26,18 @@ nodes:
     kind: action
     description: Rotate in place by an angle, to look around or free the base.
     ports:
-      spin_dist: {type: double, default: 1.57, description: "Angle to rotate in radians."}
+      spin_dist: {type: double, unit: rad, default: 1.57, description: "Angle to rotate in radians."}
   BackUp:
     kind: action
     description: Drive straight backwards a short distance.
     ports:
-      backup_dist: {type: double, default: 0.3, description: "Distance in metres."}
-      backup_speed: {type: double, default: 0.1, description: "Speed in metres per second."}
+      backup_dist: {type: double, unit: m, default: 0.3, description: "Distance in metres."}
+      backup_speed: {type: double, unit: m/s, default: 0.1, description: "Speed in metres per second."}
   Wait:
     kind: action
     description: Stay still for a while, e.g. to let an obstacle move away.
     ports:
-      wait_duration: {type: double, default: 1.0, description: "Time to wait in seconds."}
+      wait_duration: {type: double, unit: s, default: 1.0, description: "Time to wait in seconds."}
   ClearEntireCostmap:
     kind: action
     description: Forget the obstacles the planner has learned, so blocked cells can be tried again.
@@ -45,7 +45,7 @@ nodes:
     kind: condition
     description: SUCCESS when the battery charge is below the threshold.
     ports:
-      min_battery: {type: double, default: 0.2, description: "Threshold as a fraction of full charge, 0 to 1."}
+      min_battery: {type: double, unit: fraction, default: 0.2, description: "Threshold as a fraction of full charge, 0 to 1."}
   GoToDock:
     kind: action
     description: Drive to the charging dock.
@@ -102,12 +102,12 @@ nodes:
     kind: decorator
     description: Tick the child at most at the given frequency.
     ports:
-      hz: {type: double, default: 10.0, description: "Tick frequency in hertz."}
+      hz: {type: double, unit: Hz, default: 10.0, description: "Tick frequency in hertz."}
   DistanceController:
     kind: decorator
     description: Tick the child each time the robot has travelled the given distance.
     ports:
-      distance: {type: double, default: 1.0, description: "Distance between ticks in metres."}
+      distance: {type: double, unit: m, default: 1.0, description: "Distance between ticks in metres."}
   SingleTrigger:
     kind: decorator
     description: Tick the child only once; afterwards return FAILURE.

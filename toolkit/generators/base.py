@@ -60,10 +60,15 @@ class PortSpec(PortDirection):
     values: list[str] = field(default_factory=list)
     default: str | None = None
     description: str = ""
+    #: what a number on this port measures (``fraction``, ``s``, ``m``, ...; see ``quantities.UNITS``), or ""
+    unit: str = ""
 
     def to_json(self) -> dict:
-        return {"name": self.name, "direction": self.direction, "type": self.type, "required": self.required,
-                "values": list(self.values), "default": self.default, "description": self.description}
+        found = {"name": self.name, "direction": self.direction, "type": self.type, "required": self.required,
+                 "values": list(self.values), "default": self.default, "description": self.description}
+        if self.unit:
+            found["unit"] = self.unit
+        return found
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "PortSpec":
@@ -71,7 +76,7 @@ class PortSpec(PortDirection):
                    type=str(data.get("type", "string")), required=bool(data.get("required", False)),
                    values=[str(v) for v in data.get("values") or []],
                    default=None if data.get("default") is None else str(data["default"]),
-                   description=str(data.get("description") or ""))
+                   description=str(data.get("description") or ""), unit=str(data.get("unit") or ""))
 
 
 @dataclass
@@ -277,7 +282,7 @@ def action_specs(palette, names: Iterable[str]) -> list[ActionSpec]:
         if node is None:
             specs.append(ActionSpec(name))
             continue
-        ports = [PortSpec(p.name, p.direction, p.type, p.required, list(p.values), p.default, p.description)
+        ports = [PortSpec(p.name, p.direction, p.type, p.required, list(p.values), p.default, p.description, p.unit)
                  for p in node.ports.values()]
         specs.append(ActionSpec(name, node.kind, ports, node.description))
     return specs

@@ -49,6 +49,11 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   at least one (:func:`~toolkit.generators.coverage.grounded_actions`), so the
                   model cannot wander to a place nobody mentioned; repairs keep every value;
                   ``false`` offers every value of the world
+``numbers``       ``true`` (default): a new tree's number ports that declare a ``unit`` in their
+                  palette (seconds, metres, radians, hertz, a fraction) take only the quantities the
+                  description states in that unit ("30 cm" is 0.3 for a port in metres), for a port
+                  whose kind of quantity it states at all (:mod:`toolkit.generators.quantities`);
+                  counts, unit-less ports and repairs keep every number; ``false`` turns it off
 ``trim``          ``true`` (default): once the top sequence of a new tree has used every place and
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
@@ -189,7 +194,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 copy=2.0, place=True, **options):
+                 copy=2.0, place=True, numbers=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -204,6 +209,7 @@ class BtgenBot2Generator(Generator):
         self.repeats = _flag("repeats", repeats)
         self.names = _flag("names", names)
         self.ground = _flag("ground", ground)
+        self.numbers = _flag("numbers", numbers)
         self.trim = _flag("trim", trim)
         self.cover = _flag("cover", cover)
         self.place = _flag("place", place)
@@ -274,9 +280,15 @@ class BtgenBot2Generator(Generator):
                 from .coverage import grounded_actions
 
                 actions = grounded_actions(request.description, request.actions)
+            stated = None
+            if self.numbers and not repair:
+                from .quantities import builtin_stated, grounded_numbers
+
+                actions = grounded_numbers(request.description, actions)
+                stated = builtin_stated(request.description)
             without = spent_retries(request.failure) if repair and self.retry_once else frozenset()
             grammar = decoder.compiled(actions, repair=repair, child_rules=rules, names=self.names,
-                                       without=without) if self.constrained else None
+                                       without=without, stated=stated) if self.constrained else None
             k = max(1, int(request.n))
             # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
             budget = self.max_new_tokens if request.max_tokens is None else \

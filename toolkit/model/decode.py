@@ -125,16 +125,16 @@ class Decoder:
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True,
-                 without: frozenset = frozenset()):
+                 without: frozenset = frozenset(), stated=None):
         """The compiled grammar for ``actions`` (cached by its EBNF text); ``child_rules`` as in
         :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None);
-        ``names``: nodes may carry a ``name`` attribute; ``without`` as in :func:`compile_ebnf`."""
+        ``names``: nodes may carry a ``name`` attribute; ``without`` and ``stated`` as in :func:`compile_ebnf`."""
         import xgrammar as xgr
 
         if child_rules is None:
             child_rules = child_rules_for(actions)
         ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules, names=names,
-                            without=frozenset(without))
+                            without=frozenset(without), stated=stated)
         found = self._grammars.get(ebnf)
         if found is None:
             if self._compiler is None:

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from ..porttypes import NODE_STATUS_VALUES
@@ -151,11 +152,20 @@ def _default_rule(kind: str, limits: GrammarLimits) -> tuple[int, int]:
     return (1, 1) if kind == "decorator" else (1, limits.max_children)
 
 
+def _stated_rule(b: _Builder, port: str, literals) -> str | None:
+    """The rule for a built-in port that may take only ``literals`` (None when there are none)."""
+    safe = [v for v in literals or () if v and not set(v) & set('"<>&{}')]
+    return b.add(f"stated_{port}", " | ".join(_lit(v) for v in safe)) if safe else None
+
+
 def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = None,
-                 child_rules: dict | None = None, names: bool = True, without: frozenset = frozenset()) -> str:
+                 child_rules: dict | None = None, names: bool = True, without: frozenset = frozenset(),
+                 stated: Mapping[str, Sequence[str]] | None = None) -> str:
     """The EBNF text (xgrammar's dialect) for a request's ``actions`` (:class:`ActionSpec` list);
     ``names``: nodes may carry a ``name`` attribute; ``without``: built-in controls and decorators
-    not to offer (a repair of a leaf whose retries ran out gets no ``RetryUntilSuccessful``)."""
+    not to offer (a repair of a leaf whose retries ran out gets no ``RetryUntilSuccessful``);
+    ``stated``: built-in decorator port -> the only literals it may take (``Timeout``'s ``msec``
+    from the durations a description states, :func:`toolkit.generators.quantities.builtin_stated`)."""
     limits = limits or GrammarLimits()
     child_rules = child_rules or {}
     b = _Builder(limits, names)
@@ -203,7 +213,8 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
     for name, ports in DECORATORS.items():
         if name in seen or name in without:
             continue
-        attrs = " ".join(f'" {p}=\\"" {t}_value "\\""' for p, t in ports)
+        attrs = " ".join(f'" {p}=\\"" {_stated_rule(b, p, (stated or {}).get(p)) or t + "_value"} "\\""'
+                         for p, t in ports)
         parents.append((name, (attrs + " " + b.name).strip(), 1, 1))
 
     depth = limits.max_depth

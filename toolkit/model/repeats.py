@@ -43,11 +43,19 @@ from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 SEQUENCES = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory", "AsyncSequence"})
 
 
+#: port types whose values are numbers, which the guard leaves alone
+NUMBER_TYPES = ("int", "unsigned", "double")
+
+
 def port_values(actions) -> dict[str, dict[str, frozenset]]:
-    """``action name -> port name -> its world values`` for the offered actions' ports that declare any."""
+    """``action name -> port name -> its world values`` for the offered actions' ports that declare any.
+    A number port's values (the quantities a description states, :mod:`toolkit.generators.quantities`)
+    are not world values: waiting a second twice in a row is no slip of the pen."""
     found: dict[str, dict[str, frozenset]] = {}
     for action in actions:
         for port in action.ports:
+            if getattr(port, "type", "string") in NUMBER_TYPES:
+                continue
             values = frozenset(v for v in (getattr(port, "values", None) or ()) if v)
             if values:
                 found.setdefault(action.name, {})[port.name] = values
