@@ -44,6 +44,7 @@ def test_quantities_are_read_with_their_units(text, expected):
     "Try again, up to three times; at most twice per cube.",   # counts are not measured quantities
     "The robot is at shelf C with half a battery.",            # a state, not a threshold
     "Go to room 101, then shelf 2 and spot 5.",                # names that hold digits
+    "Take a turn round the hall, then patrol the aisles in turn.",   # a walk, not an angle
 ])
 def test_counts_names_and_plain_words_are_not_quantities(text):
     assert described_quantities(text) == {}

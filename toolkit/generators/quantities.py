@@ -13,7 +13,7 @@ three attempts to some and four to others, and a count is often implied rather t
 ("until it's full, it holds four").
 
 The reader works on the description text alone, like the rest of the grounding: a quantity is a
-number (digits or a word up to twenty, "a", "half", "a quarter") followed by a unit word, or one of
+number (digits, or a word such as "two", "a", "half a") followed by a unit word, or one of
 a few fixed phrasings ("below half", "once a second", "a quarter turn", "every 5 seconds").
 """
 
@@ -54,7 +54,7 @@ _UNIT_WORDS = (
     (r"cm ?/ ?s", "m/s", 0.01, False),
     (r"degrees?", "rad", math.pi / 180, True),
     (r"deg|°", "rad", math.pi / 180, False),
-    (r"(?:full )?turns?", "rad", 2 * math.pi, True),
+    (r"(?:full )?turns?", "rad", 2 * math.pi, False),   # "2 turns"; "take a turn round the hall" is no angle
     (r"hertz", "Hz", 1.0, True),
     (r"hz", "Hz", 1.0, False),
     (r"times (?:a|per) second", "Hz", 1.0, True),
@@ -130,8 +130,12 @@ def stated_values(description: str, port) -> list[str]:
     unit = getattr(port, "unit", "") or ""
     if unit not in UNITS or getattr(port, "direction", "input") == "output":
         return []
-    type_name = getattr(port, "type", "double")
-    values = [literal(v, type_name) for v in _in_unit(described_quantities(description), unit)]
+    return _literals(described_quantities(description), unit, getattr(port, "type", "double"))
+
+
+def _literals(kinds: Mapping[str, list[float]], unit: str, type_name: str) -> list[str]:
+    """The stated quantities in ``unit`` as distinct literals of ``type_name`` (no negative integers)."""
+    values = [literal(v, type_name) for v in _in_unit(kinds, unit)]
     if type_name in ("int", "unsigned"):
         values = [v for v in values if not v.startswith("-")]
     return list(dict.fromkeys(values))
@@ -147,12 +151,8 @@ def builtin_stated(description: str) -> dict[str, list[str]]:
     with a unit (``Timeout``'s ``msec``) -> the description's quantities in that unit, when it
     states any ("give up after 30 seconds": ``30000``)."""
     kinds = described_quantities(description)
-    found = {}
-    for port, (unit, type_name) in BUILTIN_UNITS.items():
-        values = list(dict.fromkeys(literal(v, type_name) for v in _in_unit(kinds, unit) if v >= 0))
-        if values:
-            found[port] = values
-    return found
+    found = {port: _literals(kinds, unit, type_name) for port, (unit, type_name) in BUILTIN_UNITS.items()}
+    return {port: values for port, values in found.items() if values}
 
 
 def grounded_numbers(description: str, actions: Sequence) -> list:
