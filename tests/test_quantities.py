@@ -91,8 +91,9 @@ def test_a_port_takes_the_stated_quantities_in_its_own_unit():
 
 
 def test_timeouts_take_the_stated_durations_in_milliseconds():
-    assert builtin_stated("Drive to the dock, but give up after 30 seconds.") == {"msec": ["30000"]}
-    assert builtin_stated("Wait half a second.") == {"msec": ["500"]}
+    assert builtin_stated("Drive to the dock, but give up after 30 seconds.") == {"msec": ["30000"],
+                                                                                  "delay_msec": ["30000"]}
+    assert builtin_stated("Wait half a second.")["msec"] == ["500"]
     assert builtin_stated("Try again up to three times.") == {}     # counts leave num_attempts free
 
 

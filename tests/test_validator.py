@@ -273,3 +273,47 @@ def test_script_syntax_errors_are_v121(mobile_base):
                                 '<ScriptCondition code="{key}"/></Sequence>'), mobile_base)
     assert [d.code for d in report.errors] == ["V121", "V121", "V121"]
     assert "Script.code" in report.errors[0].message
+
+
+def test_a_number_the_description_does_not_state_is_a_warning():
+    """V122: with the task's words, a number on a port with a unit that is none of the stated
+    quantities in that unit is reported (a warning: the tree still runs); without them, or when the
+    description states no quantity of that kind, nothing is said."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("mobile_base")
+    text = tree('<Sequence>\n<IsBatteryLow min_battery="0.5555"/>\n<Timeout msec="5000"><Wait wait_duration="1"/>'
+                '</Timeout>\n<BackUp backup_dist="0.3" backup_speed="0.5"/>\n</Sequence>')
+    described = "If the battery is below half, wait a second, then back up 30 cm; give up after 30 seconds."
+    report = validate_text(text, palette, options=ValidationOptions(description=described))
+    assert report.valid
+    assert [(d.code, d.line) for d in report.warnings] == [("V122", 4), ("V122", 5)]
+    assert "0.5 (fraction)" in report.warnings[0].message and "30000" in report.warnings[1].message
+    assert validate_text(text, palette).warnings == []
+    assert validate_text(text, palette, options=ValidationOptions(description="Go to the dock.")).warnings == []
+
+
+def test_no_benchmark_reference_tree_has_a_number_its_task_does_not_state():
+    from pathlib import Path
+
+    from toolkit.palette import find_palette
+    from toolkit.sim.task import load_task
+    from toolkit.sim.world import load_world
+
+    for path in sorted(Path("specs/tasks").glob("*.yaml")):
+        task = load_task(path.stem)
+        palette = find_palette(task.palette).bind(load_world(task.world).bindings())
+        report = validate_text(task.reference_path().read_text(), palette,
+                               options=ValidationOptions(actions=set(task.actions), description=task.description))
+        assert report.valid and "V122" not in report.codes(), (path.stem, [d.format() for d in report.diagnostics])
+
+
+def test_validate_reads_the_task_words_with_description(tmp_path, capsys):
+    path = tmp_path / "wait.xml"
+    path.write_text(tree('<Wait wait_duration="5000"/>'))
+    assert main(["validate", str(path), "--palette", "mobile_base", "--description", "Wait a second."]) == 0
+    out = capsys.readouterr()
+    assert "V122" in out.out + out.err and "1 (s)" in out.out + out.err
+    assert main(["validate", str(path), "--palette", "mobile_base"]) == 0
+    out = capsys.readouterr()
+    assert "V122" not in out.out + out.err

@@ -61,6 +61,8 @@ CODES: dict[str, tuple[str, str]] = {
     "V119": ("unexpected element", "only <BehaviorTree>, <TreeNodesModel> and <include> may appear under <root>"),
     "V120": ("v3 construct in a v4 tree", "run `btgen migrate` to upgrade v3 constructs"),
     "V121": ("invalid script", "fix the BT.CPP script expression"),
+    "V122": ("number not as the description states (warning)",
+             "give the port a quantity the task states, in the port's unit, or state the number in the task"),
     # --- graph checks BT.CPP does not do -----------------------------------------
     "G201": ("blackboard key read before any node writes it", "write the key first (an output port, SetBlackboard or Script) or pass it in"),
     "G202": ("output port bound to a literal", "an output port must name a blackboard entry: use {key}"),

@@ -128,12 +128,13 @@ def description_request(args):
     return request, palette
 
 
-def _report(xml: str | None, palette, names):
+def _report(xml: str | None, palette, request):
     from ..verify.validator import ValidationOptions, validate_text
 
     if xml is None:
         return None
-    return validate_text(xml, palette, source="candidate", options=ValidationOptions(actions=frozenset(names)))
+    options = ValidationOptions(actions=frozenset(request.action_names), description=request.description)
+    return validate_text(xml, palette, source="candidate", options=options)
 
 
 def run(args) -> int:
@@ -176,7 +177,7 @@ def run(args) -> int:
         result = generator.generate(request)
         rounds = 0
         while args.er and rounds < 2 and result.candidates:
-            bad = [(i, c, _report(c.xml, palette, request.action_names)) for i, c in enumerate(result.candidates)]
+            bad = [(i, c, _report(c.xml, palette, request)) for i, c in enumerate(result.candidates)]
             bad = [(i, c, r) for i, c, r in bad if r is None or not r.valid]
             if not bad:
                 break
@@ -195,7 +196,7 @@ def run(args) -> int:
             print(f"error recovery: round {rounds} asked again for {len(bad)} candidate(s)", file=sys.stderr)
     finally:
         generator.close()
-    reports = [_report(c.xml, palette, request.action_names) for c in result.candidates]
+    reports = [_report(c.xml, palette, request) for c in result.candidates]
     if args.format == "json":
         data = {"task": label if args.task else None, "generator": args.generator, **result.to_json(),
                 "reports": [r.to_dict() if r else None for r in reports]}

@@ -33,6 +33,9 @@ def register(subparsers) -> None:
     parser.add_argument("--blackboard", metavar="KEYS",
                         help="comma-separated keys the robot's blackboard holds before the first tick ('' for "
                              "none); a main tree reading any other key before writing it is then invalid (G207)")
+    parser.add_argument("--description", metavar="TEXT",
+                        help="the task in words: a number on a port with a unit that is none of the quantities "
+                             "it states is reported (V122, a warning)")
     parser.add_argument("--no-graph-checks", action="store_true", help="only the checks BT.CPP itself does")
     parser.add_argument("--max-depth", type=int, default=64, help="nesting limit of a tree (default 64)")
     parser.add_argument("--max-nodes", type=int, default=2000, help="node limit of a tree (default 2000)")
@@ -55,7 +58,8 @@ def run(args) -> int:
     options = ValidationOptions(actions=actions, main_tree=args.main_tree, graph_checks=not args.no_graph_checks,
                                 max_depth=args.max_depth, max_nodes=args.max_nodes, extract=args.extract,
                                 blackboard_keys=None if args.blackboard is None else
-                                frozenset(k.strip() for k in args.blackboard.split(",") if k.strip()))
+                                frozenset(k.strip() for k in args.blackboard.split(",") if k.strip()),
+                                description=args.description)
     reports = validate_files(args.trees, palette, options)
     if args.format == "json":
         json.dump({"palette": palette.name, "valid": all(r.valid for r in reports),

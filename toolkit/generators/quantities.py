@@ -130,10 +130,10 @@ def stated_values(description: str, port) -> list[str]:
     unit = getattr(port, "unit", "") or ""
     if unit not in UNITS or getattr(port, "direction", "input") == "output":
         return []
-    return _literals(described_quantities(description), unit, getattr(port, "type", "double"))
+    return literals_in_unit(described_quantities(description), unit, getattr(port, "type", "double"))
 
 
-def _literals(kinds: Mapping[str, list[float]], unit: str, type_name: str) -> list[str]:
+def literals_in_unit(kinds: Mapping[str, list[float]], unit: str, type_name: str) -> list[str]:
     """The stated quantities in ``unit`` as distinct literals of ``type_name`` (no negative integers)."""
     values = [literal(v, type_name) for v in _in_unit(kinds, unit)]
     if type_name in ("int", "unsigned"):
@@ -141,9 +141,10 @@ def _literals(kinds: Mapping[str, list[float]], unit: str, type_name: str) -> li
     return list(dict.fromkeys(values))
 
 
-#: the number ports of BT.CPP's built-in decorators that the grammar offers, with their units
-#: (``num_attempts`` and ``num_cycles`` are counts)
-BUILTIN_UNITS = {"msec": ("ms", "unsigned")}
+#: the number ports of BT.CPP's built-ins that measure something, with their units and types
+#: (``Timeout``'s and ``Sleep``'s ``msec``, ``Delay``'s ``delay_msec``; ``num_attempts`` and
+#: ``num_cycles`` are counts)
+BUILTIN_UNITS = {"msec": ("ms", "unsigned"), "delay_msec": ("ms", "unsigned")}
 
 
 def builtin_stated(description: str) -> dict[str, list[str]]:
@@ -151,7 +152,7 @@ def builtin_stated(description: str) -> dict[str, list[str]]:
     with a unit (``Timeout``'s ``msec``) -> the description's quantities in that unit, when it
     states any ("give up after 30 seconds": ``30000``)."""
     kinds = described_quantities(description)
-    found = {port: _literals(kinds, unit, type_name) for port, (unit, type_name) in BUILTIN_UNITS.items()}
+    found = {port: literals_in_unit(kinds, unit, type_name) for port, (unit, type_name) in BUILTIN_UNITS.items()}
     return {port: values for port, values in found.items() if values}
 
 

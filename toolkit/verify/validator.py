@@ -14,6 +14,7 @@ did not offer is an error (V116), which is how action coherency is judged.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
@@ -49,6 +50,9 @@ class ValidationOptions:
     #: run time (G207, an error). A benchmark scenario starts from an empty one.
     blackboard_keys: frozenset[str] | None = None
     limits: Limits = DEFAULT_LIMITS
+    #: the task in words; with it, a number on a port with a ``unit`` that the description states no
+    #: such quantity for (V122, a warning: "below half" and ``min_battery="0.55"``)
+    description: str | None = None
 
 
 @dataclass
@@ -90,6 +94,7 @@ class _Checker:
         self.out: list[Diagnostic] = []
         self.tree_ids = {t.id for t in doc.trees if t.id}
         self.models = {**doc.models}
+        self._stated = None   # the description's quantities, read on first need (V122)
 
     # -- helpers --------------------------------------------------------------
     def err(self, code: str, message: str, line: int | None, path: str | None = None, hint: str | None = None):
@@ -270,10 +275,33 @@ class _Checker:
                     self.err("V104", f"{type_id}.{key}: {reason}", node.line, path)
                 elif model.builtin and (type_id, key) in _SCRIPT_PORTS:
                     self.check_script(f"{type_id}.{key}", value, node, path)
+                elif self.options.description:
+                    self.check_stated_number(type_id, port, model.builtin, value, node, path)
         for port in model.ports.values():
             if port.required and port.is_input and port.default is None and port.name not in node.attributes:
                 self.err("V103", f"{type_id} needs the port {port.name!r}", node.line, path,
                          hint=port.description or None)
+
+    def check_stated_number(self, type_id: str, port, builtin: bool, value: str, node: Node, path: str) -> None:
+        """A number on a port with a unit that is none of the quantities the description states in
+        that unit, when it states any (V122, a warning)."""
+        from ..generators.quantities import BUILTIN_UNITS, described_quantities, literals_in_unit
+
+        unit, type_name = port.unit, port.type
+        if not unit and builtin and port.name in BUILTIN_UNITS:
+            unit, type_name = BUILTIN_UNITS[port.name]
+        if not unit:
+            return
+        if self._stated is None:
+            self._stated = described_quantities(self.options.description or "")
+        stated = literals_in_unit(self._stated, unit, type_name)
+        try:
+            number = float(value)
+        except ValueError:
+            return
+        if stated and not any(math.isclose(number, float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated):
+            self.warn("V122", f"{type_id}.{port.name}={value!r}, but the description states "
+                      f"{' or '.join(stated)} ({unit})", node.line, path, hint=CODES_HINT["V122"])
 
     def check_script(self, where: str, code: str, node: Node, path: str) -> None:
         """A script that BT.CPP would refuse to parse when it builds the tree (V121)."""
