@@ -52,3 +52,28 @@ def test_the_attempt_keeps_what_the_generator_says_answered():
     assert record.success and record.model == {"adapter": "adapters/one-shot"}
     assert record.to_json()["model"] == {"adapter": "adapters/one-shot"}
     assert run_attempt(Scripted(), task, error_recovery=False).model is None
+
+
+class Fixed(Generator):
+    """Answers one given tree."""
+
+    name = "fixed"
+
+    def __init__(self, xml: str):
+        self.xml = xml
+
+    def generate(self, request):
+        return GenerationResult([Candidate.from_text(self.xml, 0.0)], 0.0)
+
+
+def test_the_attempt_records_a_number_the_task_does_not_state_as_a_warning():
+    """nav-medium-02 says "below half": a guard at 0.5555 is valid but recorded (V122), and the
+    reference tree's 0.5 is not."""
+    task = load_task(tasks_dir() / "nav-medium-02.yaml")
+    reference = task.reference_path().read_text()
+    assert 'min_battery="0.5"' in reference
+    record = run_attempt(Fixed(reference.replace('min_battery="0.5"', 'min_battery="0.5555"')), task,
+                         error_recovery=False)
+    assert record.valid and [w["code"] for w in record.warnings] == ["V122"]
+    assert "0.5 (fraction)" in record.warnings[0]["message"] and record.to_json()["warnings"]
+    assert run_attempt(Fixed(reference), task, error_recovery=False).warnings == []

@@ -55,6 +55,9 @@ class AttemptRecord:
     node_status: dict = field(default_factory=dict)
     tree: str | None = None
     diagnostics: list[dict] = field(default_factory=list)
+    #: the validator's warnings for the tree (a number the description does not state, V122; an
+    #: unreachable child, G203; ...): they do not make it invalid
+    warnings: list[dict] = field(default_factory=list)
     error: str | None = None
     #: what wrote the tree, when the generator says (``btgenbot2``: base model, adapter, dtype)
     model: dict | None = None
@@ -196,11 +199,13 @@ def _generate(generator, request, record: AttemptRecord, budget_s: float, fallba
 def _check(xml: str, palette, task: Task, record: AttemptRecord):
     # a scenario's blackboard starts empty, so a key read before it is written can only fail (G207)
     report = validate_text(xml, palette, options=ValidationOptions(actions=set(task.actions),
-                                                                   blackboard_keys=frozenset()))
+                                                                   blackboard_keys=frozenset(),
+                                                                   description=task.description))
     codes = {d.code for d in report.errors}
     record.xml_valid = not (codes & set(SYNTAX_CODES))
     record.coherent = record.xml_valid and not (codes & set(COHERENCE_CODES))
     record.valid = report.valid
     record.diagnostics = [d.to_dict() for d in report.errors]
+    record.warnings = [d.to_dict() for d in report.warnings]
     record.outcome = "" if report.valid else "invalid"
     return report
