@@ -82,7 +82,7 @@ class PortModel(PortDirection):
     description: str = ""
     cpp_type: str | None = None
     line: int | None = field(default=None, compare=False)
-    #: what a number on this port measures (``toolkit.generators.quantities.UNITS``), or ""
+    #: what a number on this port measures (one of ``porttypes.UNITS``), or ""
     unit: str = ""
 
     def check_literal(self, value: str) -> str | None:

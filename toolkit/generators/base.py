@@ -15,6 +15,10 @@ would see. Its JSON form (:meth:`GenerationRequest.to_json`) is the stdin of a
      "examples": [{"input": "...", "output": "<root ...>"}],
      "n": 1, "seed": 0, "sample": 0, "temperature": 0.0, "time_budget_s": 60.0, "prompt": "..."}
 
+A number port whose palette says what it measures carries ``"unit"`` as well (``"s"``, ``"m"``,
+``"fraction"``, ...: :data:`toolkit.porttypes.UNITS`), so a generator can read the task's
+quantities in it ("wait a second" is ``1`` for a port in seconds).
+
 A repair request has ``"kind": "repair"`` plus ``"failure"`` (the runtime
 validator's failure record) and ``"tree"`` (the current tree); the answer is a
 document whose main tree (``Repair``) holds the replacement for the failing
@@ -60,7 +64,7 @@ class PortSpec(PortDirection):
     values: list[str] = field(default_factory=list)
     default: str | None = None
     description: str = ""
-    #: what a number on this port measures (``fraction``, ``s``, ``m``, ...; see ``quantities.UNITS``), or ""
+    #: what a number on this port measures (``fraction``, ``s``, ``m``, ...: ``toolkit.porttypes.UNITS``), or ""
     unit: str = ""
 
     def to_json(self) -> dict:
