@@ -468,14 +468,17 @@ def record_palette(record: dict) -> Palette:
 
 
 def check_records(records: Iterable[dict]) -> list[str]:
-    """Problems of written records: each must validate against its own action list (empty: all valid)."""
+    """Problems of written records (empty: none): each must validate against its own action list,
+    and no number on a port with a unit may differ from what its description states (V122): a
+    model trained on "below 30%" next to ``min_battery="0.2"`` would learn to invent numbers."""
     from ..generators.prompt import parse_alpaca_input
 
     problems = []
     for record in records:
-        _, names = parse_alpaca_input(record["input"])
+        description, names = parse_alpaca_input(record["input"])
         report = validate_text(record["output"], record_palette(record),
-                               options=ValidationOptions(actions=frozenset(names)))
-        if not report.valid:
-            problems.append(f"{record['id']}: " + "; ".join(f"{d.code} {d.message}" for d in report.errors))
+                               options=ValidationOptions(actions=frozenset(names), description=description))
+        wrong = report.errors + [d for d in report.warnings if d.code == "V122"]
+        if wrong:
+            problems.append(f"{record['id']}: " + "; ".join(f"{d.code} {d.message}" for d in wrong))
     return problems
