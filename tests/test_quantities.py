@@ -121,3 +121,20 @@ def test_grounding_keeps_every_number_a_reference_tree_uses():
                 assert any(math.isclose(float(value), float(v), abs_tol=0.006) for v in port.values), \
                     (task_id, tag, name, value, port.values)
     assert checked == 11   # battery thresholds, replanning rates, the recovery round's spin, back-up and waits
+
+
+
+def test_a_threshold_left_out_differs_from_the_stated_one_and_a_wait_does_not():
+    """"Under 25%": IsBatteryLow's default 0.2 is not what was said (the validator warns); a wait
+    left out next to "give up after 60 seconds" keeps its default, which may well be meant."""
+    from toolkit.generators.quantities import default_differs
+
+    threshold = PortSpec("min_battery", type="double", unit="fraction", default="0.2")
+    wait = PortSpec("wait_duration", type="double", unit="s", default="1.0")
+    assert default_differs(threshold, stated_values("If its battery is under 25%, charge first.", threshold))
+    assert not default_differs(threshold, stated_values("If its battery is under 20%, charge first.", threshold))
+    assert not default_differs(wait, stated_values("Give up after 60 seconds; wait a moment on failure.", wait))
+    # grounding offers the stated values but leaves the port optional
+    [grounded] = grounded_numbers("If its battery is under 25%, charge first.",
+                                  [ActionSpec("IsBatteryLow", "condition", [threshold])])
+    assert grounded.port("min_battery").values == ["0.25"] and grounded.port("min_battery").default == "0.2"

@@ -317,3 +317,14 @@ def test_validate_reads_the_task_words_with_description(tmp_path, capsys):
     assert main(["validate", str(path), "--palette", "mobile_base"]) == 0
     out = capsys.readouterr()
     assert "V122" not in out.out + out.err
+
+
+def test_a_threshold_left_at_its_default_against_the_description_is_a_warning():
+    from toolkit.palette import find_palette
+
+    palette = find_palette("mobile_base")
+    options = ValidationOptions(description="If its battery is under 25%, go to the dock and charge instead.")
+    [warning] = validate_text(tree("<IsBatteryLow/>"), palette, options=options).warnings
+    assert warning.code == "V122" and "default 0.2" in warning.message and "0.25" in warning.message
+    options = ValidationOptions(description="Follow the path, giving up after 60 seconds; wait a moment on failure.")
+    assert validate_text(tree("<Wait/>"), palette, options=options).warnings == []

@@ -156,9 +156,30 @@ def builtin_stated(description: str) -> dict[str, list[str]]:
     return {port: values for port, values in found.items() if values}
 
 
+#: units whose stated quantity is never the port's default in disguise: a threshold ("below half")
+#: is said when it matters, while "wait a moment" or "back up a little" next to "give up after 60
+#: seconds" mean the default wait and distance (the training data's grammar records say so)
+EXPLICIT_UNITS = ("fraction",)
+
+
+def default_differs(port, stated: Sequence[str]) -> bool:
+    """Whether leaving ``port`` out (a port in one of :data:`EXPLICIT_UNITS`) would give it a default
+    that none of ``stated`` is ("under 25%" and ``IsBatteryLow``'s default threshold 0.2): the
+    validator's V122 for a port left out."""
+    default = getattr(port, "default", None)
+    if default is None or not stated or getattr(port, "unit", "") not in EXPLICIT_UNITS:
+        return False
+    try:
+        return not any(math.isclose(float(default), float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated)
+    except ValueError:
+        return True
+
+
 def grounded_numbers(description: str, actions: Sequence) -> list:
     """Copies of ``actions`` whose numeric ports with a ``unit`` offer only the description's
-    quantities of that unit (see :func:`stated_values`); other ports are unchanged."""
+    quantities of that unit (see :func:`stated_values`); other ports are unchanged. A port left out
+    keeps its default: making a stated threshold's port required (:func:`default_differs`) was
+    measured and cost a task, since the forced attribute changes what the model writes after it."""
     grounded = []
     for action in actions:
         action = copy.deepcopy(action)

@@ -281,6 +281,8 @@ class _Checker:
             if port.required and port.is_input and port.default is None and port.name not in node.attributes:
                 self.err("V103", f"{type_id} needs the port {port.name!r}", node.line, path,
                          hint=port.description or None)
+            elif self.options.description and port.unit and port.name not in node.attributes:
+                self.check_stated_default(type_id, port, node, path)
 
     def check_stated_number(self, type_id: str, port, builtin: bool, value: str, node: Node, path: str) -> None:
         """A number on a port with a unit that is none of the quantities the description states in
@@ -302,6 +304,18 @@ class _Checker:
         if stated and not any(math.isclose(number, float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated):
             self.warn("V122", f"{type_id}.{port.name}={value!r}, but the description states "
                       f"{' or '.join(stated)} ({unit})", node.line, path, hint=CODES_HINT["V122"])
+
+    def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
+        """A port with a unit left out, whose default is none of the quantities the description
+        states in that unit (V122, a warning: ``<IsBatteryLow/>`` for "under 25%" checks for 20%)."""
+        from ..generators.quantities import default_differs, described_quantities, literals_in_unit
+
+        if self._stated is None:
+            self._stated = described_quantities(self.options.description or "")
+        stated = literals_in_unit(self._stated, port.unit, port.type)
+        if default_differs(port, stated):
+            self.warn("V122", f"{type_id}.{port.name} is left at its default {port.default}, but the description "
+                      f"states {' or '.join(stated)} ({port.unit})", node.line, path, hint=CODES_HINT["V122"])
 
     def check_script(self, where: str, code: str, node: Node, path: str) -> None:
         """A script that BT.CPP would refuse to parse when it builds the tree (V121)."""
