@@ -170,9 +170,14 @@ def default_differs(port, stated: Sequence[str]) -> bool:
     if default is None or not stated or getattr(port, "unit", "") not in EXPLICIT_UNITS:
         return False
     try:
-        return not any(math.isclose(float(default), float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated)
+        return not is_stated(float(default), stated)
     except ValueError:
         return True
+
+
+def is_stated(number: float, stated: Sequence[str]) -> bool:
+    """Whether ``number`` is one of the ``stated`` literals, within 2% (``1.5708`` is ``1.57``)."""
+    return any(math.isclose(number, float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated)
 
 
 def grounded_numbers(description: str, actions: Sequence) -> list:

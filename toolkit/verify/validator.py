@@ -14,7 +14,6 @@ did not offer is an error (V116), which is how action coherency is judged.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
@@ -287,7 +286,7 @@ class _Checker:
     def check_stated_number(self, type_id: str, port, builtin: bool, value: str, node: Node, path: str) -> None:
         """A number on a port with a unit that is none of the quantities the description states in
         that unit, when it states any (V122, a warning)."""
-        from ..generators.quantities import BUILTIN_UNITS, described_quantities, literals_in_unit
+        from ..generators.quantities import BUILTIN_UNITS, described_quantities, is_stated, literals_in_unit
 
         unit, type_name = port.unit, port.type
         if not unit and builtin and port.name in BUILTIN_UNITS:
@@ -301,7 +300,7 @@ class _Checker:
             number = float(value)
         except ValueError:
             return
-        if stated and not any(math.isclose(number, float(v), rel_tol=0.02, abs_tol=1e-6) for v in stated):
+        if stated and not is_stated(number, stated):
             self.warn("V122", f"{type_id}.{port.name}={value!r}, but the description states "
                       f"{' or '.join(stated)} ({unit})", node.line, path, hint=CODES_HINT["V122"])
 
