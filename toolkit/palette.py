@@ -266,7 +266,7 @@ def _port_from_yaml(node_name: str, port_name, spec, source: str | None, line: i
         problem = None
         if unit not in porttypes.UNITS:
             problem = f"unit must be one of {', '.join(porttypes.UNITS)}, not {unit!r}"
-        elif type_name not in ("double", "int", "unsigned"):
+        elif type_name not in porttypes.NUMBER_TYPES:
             problem = f"a unit is for a number port (double, int, unsigned), not a {type_name} one"
         if problem:
             problems.append(error("P006", f"{where}: {problem}", file=source, line=spec.line_of("unit")))

@@ -22,6 +22,9 @@ import re
 SCALARS = ("string", "int", "unsigned", "double", "bool")
 SPECIAL = ("any", "NodeStatus", "enum")
 
+#: the port types whose values are numbers
+NUMBER_TYPES = ("int", "unsigned", "double")
+
 #: what a number port may say it measures (a palette port's ``unit``): a fraction of a whole (0 to 1),
 #: seconds, milliseconds, metres, metres per second, radians, hertz
 UNITS = ("fraction", "s", "ms", "m", "m/s", "rad", "Hz")

@@ -19,10 +19,9 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from ..porttypes import check_literal
+from ..porttypes import NUMBER_TYPES, check_literal
 
 STRING_LIKE = "string"
-_NUMERIC = ("int", "unsigned", "double")
 #: types whose entries refuse a value of another type (BT.CPP's "strongly typed")
 _SCALARS = ("string", "int", "unsigned", "double", "bool", "NodeStatus")
 

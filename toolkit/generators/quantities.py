@@ -127,10 +127,26 @@ def stated_values(description: str, port) -> list[str]:
     """The literals ``port`` may take under grounding: the description's quantities in the port's
     ``unit``, or none (every number) when the port declares no unit or the description states no
     quantity of its kind."""
-    unit = getattr(port, "unit", "") or ""
+    return stated_literals(described_quantities(description), port)
+
+
+def stated_literals(kinds: Mapping[str, list[float]], port, builtin: bool = False) -> list[str]:
+    """The quantities ``kinds`` (:func:`described_quantities`) holds in ``port``'s unit, as its
+    literals: the unit its palette declares, or for a BT.CPP built-in (``builtin``) the one
+    :data:`BUILTIN_UNITS` gives its port; none for an output or a port without a unit."""
+    unit, type_name = port_unit(port, builtin)
     if unit not in UNITS or getattr(port, "direction", "input") == "output":
         return []
-    return literals_in_unit(described_quantities(description), unit, getattr(port, "type", "double"))
+    return literals_in_unit(kinds, unit, type_name)
+
+
+def port_unit(port, builtin: bool = False) -> tuple[str, str]:
+    """``(unit, type)`` of a port: its palette's ``unit``, or a built-in's from :data:`BUILTIN_UNITS`
+    (``""`` when it has none)."""
+    unit, type_name = getattr(port, "unit", "") or "", getattr(port, "type", "double")
+    if not unit and builtin and getattr(port, "name", None) in BUILTIN_UNITS:
+        unit, type_name = BUILTIN_UNITS[port.name]
+    return unit, type_name
 
 
 def literals_in_unit(kinds: Mapping[str, list[float]], unit: str, type_name: str) -> list[str]:
@@ -185,11 +201,12 @@ def grounded_numbers(description: str, actions: Sequence) -> list:
     quantities of that unit (see :func:`stated_values`); other ports are unchanged. A port left out
     keeps its default: making a stated threshold's port required (:func:`default_differs`) was
     measured and cost a task, since the forced attribute changes what the model writes after it."""
+    kinds = described_quantities(description)
     grounded = []
     for action in actions:
         action = copy.deepcopy(action)
         for port in getattr(action, "ports", ()) or ():
-            stated = stated_values(description, port)
+            stated = stated_literals(kinds, port)
             if stated:
                 port.values = stated
         grounded.append(action)

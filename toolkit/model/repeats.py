@@ -37,14 +37,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
 #: controls whose children run one after the other, each once: a repeat there re-does the same thing
 SEQUENCES = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory", "AsyncSequence"})
-
-
-#: port types whose values are numbers, which the guard leaves alone
-NUMBER_TYPES = ("int", "unsigned", "double")
 
 
 def port_values(actions) -> dict[str, dict[str, frozenset]]:

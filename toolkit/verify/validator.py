@@ -283,35 +283,36 @@ class _Checker:
             elif self.options.description and port.unit and port.name not in node.attributes:
                 self.check_stated_default(type_id, port, node, path)
 
+    def stated_quantities(self) -> dict:
+        """The quantities the description states (:func:`~toolkit.generators.quantities.described_quantities`),
+        read once per document."""
+        if self._stated is None:
+            from ..generators.quantities import described_quantities
+
+            self._stated = described_quantities(self.options.description or "")
+        return self._stated
+
     def check_stated_number(self, type_id: str, port, builtin: bool, value: str, node: Node, path: str) -> None:
         """A number on a port with a unit that is none of the quantities the description states in
         that unit, when it states any (V122, a warning)."""
-        from ..generators.quantities import BUILTIN_UNITS, described_quantities, is_stated, literals_in_unit
+        from ..generators.quantities import is_stated, port_unit, stated_literals
 
-        unit, type_name = port.unit, port.type
-        if not unit and builtin and port.name in BUILTIN_UNITS:
-            unit, type_name = BUILTIN_UNITS[port.name]
-        if not unit:
-            return
-        if self._stated is None:
-            self._stated = described_quantities(self.options.description or "")
-        stated = literals_in_unit(self._stated, unit, type_name)
+        stated = stated_literals(self.stated_quantities(), port, builtin)
         try:
             number = float(value)
         except ValueError:
             return
         if stated and not is_stated(number, stated):
             self.warn("V122", f"{type_id}.{port.name}={value!r}, but the description states "
-                      f"{' or '.join(stated)} ({unit})", node.line, path, hint=CODES_HINT["V122"])
+                      f"{' or '.join(stated)} ({port_unit(port, builtin)[0]})", node.line, path,
+                      hint=CODES_HINT["V122"])
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
         """A port with a unit left out, whose default is none of the quantities the description
         states in that unit (V122, a warning: ``<IsBatteryLow/>`` for "under 25%" checks for 20%)."""
-        from ..generators.quantities import default_differs, described_quantities, literals_in_unit
+        from ..generators.quantities import default_differs, stated_literals
 
-        if self._stated is None:
-            self._stated = described_quantities(self.options.description or "")
-        stated = literals_in_unit(self._stated, port.unit, port.type)
+        stated = stated_literals(self.stated_quantities(), port)
         if default_differs(port, stated):
             self.warn("V122", f"{type_id}.{port.name} is left at its default {port.default}, but the description "
                       f"states {' or '.join(stated)} ({port.unit})", node.line, path, hint=CODES_HINT["V122"])
