@@ -337,3 +337,27 @@ def test_grounded_number_ports_take_only_the_stated_quantities(compiler):
     assert accepts(compile_ebnf(actions, stated=stated), timeout.format("30000"))
     assert not accepts(compile_ebnf(actions, stated=stated), timeout.format("5000"))
     assert accepts(compile_ebnf(actions), timeout.format("5000"))
+
+
+def test_ports_given_together_take_only_their_combinations(compiler):
+    """``together``: Stack writes a stated (object, on) pair, never the two halves crossed, and a
+    request without it takes any pair; the rest of the document is unchanged."""
+    cubes = ["red_large", "green_medium", "yellow_small"]
+    actions = [ActionSpec("Stack", "action", [PortSpec("object", "input", "object", True, cubes),
+                                              PortSpec("on", "input", "object", True, cubes)])]
+    together = {"Stack": [{"object": "green_medium", "on": "red_large"},
+                          {"object": "yellow_small", "on": "green_medium"}]}
+
+    def accepts(ebnf: str, body: str) -> bool:
+        matcher = xgr.GrammarMatcher(compiler.compile_grammar(ebnf), terminate_without_stop_token=True)
+        doc = f'<root BTCPP_format="4"><BehaviorTree ID="MainTree">{body}</BehaviorTree></root>'
+        return matcher.accept_string(doc) and matcher.is_completed()
+
+    grounded = compile_ebnf(actions, together=together)
+    assert accepts(grounded, '<Stack object="green_medium" on="red_large"/>')
+    assert accepts(grounded, '<Sequence><Stack object="green_medium" on="red_large"/>'
+                             '<Stack object="yellow_small" on="green_medium"/></Sequence>')
+    assert not accepts(grounded, '<Stack object="red_large" on="green_medium"/>')     # upside down
+    assert not accepts(grounded, '<Stack object="yellow_small" on="red_large"/>')     # halves crossed
+    assert not accepts(grounded, '<Stack object="{cube}" on="red_large"/>')
+    assert accepts(compile_ebnf(actions), '<Stack object="red_large" on="green_medium"/>')

@@ -209,3 +209,45 @@ def test_an_adversarial_walk_with_the_real_tokenizer_cannot_repeat():
             assert matcher.accept_token(token)
             typed += texts[token]
         assert typed[:typed.index('"')] != repeat, (task_id, typed)
+
+
+SETUPS = {"Place": {"Pick": ("object",)}, "Stack": {"Pick": ("object",)}}
+HELD_ACTIONS = [ActionSpec("Pick", ports=[PortSpec("object", type="object", required=True, values=list(CUBES))]),
+                ActionSpec("Place", ports=[PortSpec("object", type="object", required=True, values=list(CUBES)),
+                                           PortSpec("target", type="place", required=True, values=["bin_red"])]),
+                ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True,
+                                                    values=["red_small", "green_medium"]),
+                                           PortSpec("on", type="object", required=True, values=["red_large"])])]
+
+
+def test_a_step_right_after_its_set_up_takes_the_held_value():
+    """After ``Pick red_small`` in a sequence, ``Place`` and ``Stack`` are of red_small; under a
+    Fallback, after a pointer, or without the palette's set-up pairs nothing is refused."""
+    policy = repeat_policy(HELD_ACTIONS, setups=SETUPS)
+    text = HEAD + '<Sequence><Pick object="red_small"/><Place object="'
+    assert refused(text, policy) == {"red_large", "green_medium"}
+    assert refused(text, repeat_policy(HELD_ACTIONS)) == set()
+    assert refused(HEAD + '<Fallback><Pick object="red_small"/><Place object="', policy) == set()
+    assert refused(HEAD + '<Sequence><Pick object="{cube}"/><Place object="', policy) == set()
+    assert refused(text, repeat_policy(HELD_ACTIONS, repair=True, setups=SETUPS)) == set()   # repairs keep every value
+
+
+def test_a_step_that_cannot_take_the_held_value_is_refused_at_its_tag():
+    """Stack offers red_small and green_medium only (the stated stacking): right after ``Pick
+    red_large`` its tag is refused, while Place stays; after ``Pick red_small`` both stay."""
+    policy = repeat_policy(HELD_ACTIONS, setups=SETUPS)
+    texts = ["Stack", "St", "ack", "Place", "Pl", "Pick", "P", "Sequence", "S"]
+
+    def refused_tags(text: str) -> set[str]:
+        rule = RepeatGuard(texts).rule(text, policy)
+        return set() if rule is None else {texts[i] for i in rule[1]}
+
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_large"/><') == {"Stack", "St"}
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_large"/><St') == {"ack"}
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><') == set()
+    assert not policy.fits(HEAD + '<Sequence><Pick object="red_large"/>', "Stack")
+    assert policy.fits(HEAD + '<Sequence><Pick object="red_large"/>', "Place")
+    assert policy.fits(HEAD + '<Sequence><Pick object="red_small"/>', "Stack")
+    doc = HEAD + '<Sequence><Pick object="red_small"/><Place object="green_medium" target="bin_red"/></Sequence>'
+    assert find_repeats(doc + "</BehaviorTree></root>", policy) == [
+        "Place {'object': 'green_medium', 'target': 'bin_red'} does not take object='red_small' from the Pick before it"]

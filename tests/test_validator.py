@@ -305,7 +305,26 @@ def test_no_benchmark_reference_tree_has_a_number_its_task_does_not_state():
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
         report = validate_text(task.reference_path().read_text(), palette,
                                options=ValidationOptions(actions=set(task.actions), description=task.description))
-        assert report.valid and "V122" not in report.codes(), (path.stem, [d.format() for d in report.diagnostics])
+        assert report.valid and not {"V122", "V123"} & set(report.codes()), \
+            (path.stem, [d.format() for d in report.diagnostics])
+
+
+def test_a_stack_the_description_does_not_state_is_a_warning():
+    """V123: "the large red cube at the bottom, the medium green cube on it" and the tree stacks the
+    red cube on the green one; the stated pair, a pointer, or no description draw nothing."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("tabletop_manipulator")
+    words = "Build a tower: the large red cube at the bottom, the medium green cube on it."
+    upside_down = tree('<Pick object="red_large"/>\n<Stack object="red_large" on="green_medium"/>')
+    [warning] = validate_text(upside_down, palette, options=ValidationOptions(description=words)).warnings
+    assert warning.code == "V123" and "green_medium on red_large" in warning.message
+    assert validate_text(upside_down, palette).warnings == []
+    for body in ('<Pick object="green_medium"/>\n<Stack object="green_medium" on="red_large"/>',
+                 '<Pick object="red_large"/>\n<Stack object="{cube}" on="green_medium"/>'):
+        assert validate_text(tree(body), palette, options=ValidationOptions(description=words)).warnings == []
+    other = "Put the small red cube in the red bin."   # states no stacking: nothing to compare with
+    assert validate_text(upside_down, palette, options=ValidationOptions(description=other)).warnings == []
 
 
 def test_validate_reads_the_task_words_with_description(tmp_path, capsys):

@@ -54,6 +54,11 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   description states in that unit ("30 cm" is 0.3 for a port in metres), for a port
                   whose kind of quantity it states at all (:mod:`toolkit.generators.quantities`);
                   counts, unit-less ports and repairs keep every number; ``false`` turns it off
+``stacks``        ``true`` (default): when the description states which cube goes on which ("the
+                  large red cube at the bottom, the medium green cube on it", "put A on top of
+                  B"), a new tree's ``Stack`` may write only those (object, on) pairs, and with
+                  no place named, ``Pick`` is not offered a tower's base that stays where it is
+                  (:mod:`toolkit.generators.stacks`); ``false`` turns it off
 ``trim``          ``true`` (default): once the top sequence of a new tree has used every place and
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
@@ -194,7 +199,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 copy=2.0, place=True, numbers=True, **options):
+                 copy=2.0, place=True, numbers=True, stacks=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -210,6 +215,7 @@ class BtgenBot2Generator(Generator):
         self.names = _flag("names", names)
         self.ground = _flag("ground", ground)
         self.numbers = _flag("numbers", numbers)
+        self.stacks = _flag("stacks", stacks)
         self.trim = _flag("trim", trim)
         self.cover = _flag("cover", cover)
         self.place = _flag("place", place)
@@ -286,9 +292,15 @@ class BtgenBot2Generator(Generator):
 
                 actions = grounded_numbers(request.description, actions)
                 stated = builtin_stated(request.description)
+            together = None
+            if self.stacks and not repair:
+                from .stacks import grounded_stacks
+
+                actions, together = grounded_stacks(request.description, actions)
             without = spent_retries(request.failure) if repair and self.retry_once else frozenset()
             grammar = decoder.compiled(actions, repair=repair, child_rules=rules, names=self.names,
-                                       without=without, stated=stated) if self.constrained else None
+                                       without=without, stated=stated, together=together) \
+                if self.constrained else None
             k = max(1, int(request.n))
             # a request's max_tokens can only shorten the budget, and no further than the closing guarantee needs
             budget = self.max_new_tokens if request.max_tokens is None else \
@@ -298,12 +310,15 @@ class BtgenBot2Generator(Generator):
                 temperature = self.sample_temperature
             from ..model.cover import required_leaves
             from ..model.placement import setup_steps
+            from ..model.repeats import repeat_policy
 
             require = required_leaves(request.actions) \
                 if self.cover and request.actions_needed and grammar is not None and not repair else ()
 
             # a new tree leans towards its worked example's structure (the copy bias)
             copy_from = str(request.examples[0].get("output", "")) if request.examples and not repair else ""
+
+            after = setup_steps(request.actions, self.palette) if grammar is not None and not repair else {}
 
             def decode(count: int, temp: float, prefix: str = "", hint=()):
                 return decoder.sample(prompt_ids, k=count, grammar=grammar, actions=actions,
@@ -312,14 +327,14 @@ class BtgenBot2Generator(Generator):
                                       dataflow=self.dataflow, speculate=self.speculate, repeats=self.repeats,
                                       tree_id="Repair" if repair else "MainTree", child_rules=rules,
                                       require=require, prefix=prefix, copy_from=copy_from,
-                                      copy_weight=self.copy, hint=hint)
+                                      copy_weight=self.copy, hint=hint, setups=after)
 
             stats = decode(k, temperature)
             reranked = None
             if self.rerank > 1 and k == 1 and not repair and not stats.timed_out:
                 stats, reranked = self._rerank(stats, decode, request, decoder, prompt_ids)
-            after = setup_steps(request.actions, self.palette) if grammar is not None and not repair else {}
-            placed = self._place_missing(stats, decode, decoder, prompt_ids, require, temperature, after) \
+            policy = repeat_policy(actions, setups=after) if self.repeats and grammar is not None else None
+            placed = self._place_missing(stats, decode, decoder, prompt_ids, require, temperature, after, policy) \
                 if require and self.place else []
             wrapped = self._wrap_uncovered(stats, decode, require, temperature) if require else []
             ordered = self._order_setups(stats, decode, require, temperature, after) if after and self.place else []
@@ -391,10 +406,11 @@ class BtgenBot2Generator(Generator):
 
     @classmethod
     def _place_missing(cls, stats, decode, decoder, prompt_ids, require, temperature: float,
-                       after: dict | None = None) -> list[dict]:
+                       after: dict | None = None, policy=None) -> list[dict]:
         """Give each finished sample that the cover guard redirected a second go (:meth:`_second_go`)
         from the place where the model itself scores the missing leaf's tag best
-        (:mod:`toolkit.model.placement`; a set-up step, per ``after``, only before what needs it),
+        (:mod:`toolkit.model.placement`; a set-up step, per ``after``, only before what needs it,
+        and a step only where ``policy``, the repeat guard's, lets it follow its previous sibling),
         when that is not the end where the guard put it. The old
         answer drafts the new one: after the leaf it mostly goes on as before. What was moved is
         returned (sample, leaf, character offset of the new place)."""
@@ -405,7 +421,7 @@ class BtgenBot2Generator(Generator):
             if sample.redirected is None or not sample.finished or sample.closed or stats.timed_out:
                 continue
             t0 = time.perf_counter()
-            ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected, after)
+            ranked = ranked_insertions(decoder, prompt_ids, sample.token_ids, sample.redirected, after, policy)
             scoring = time.perf_counter() - t0
             for _, point in ranked:
                 if point.at_end:

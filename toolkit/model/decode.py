@@ -125,16 +125,17 @@ class Decoder:
 
     # ------------------------------------------------------------------ grammar
     def compiled(self, actions, repair: bool = False, child_rules: dict | None = None, names: bool = True,
-                 without: frozenset = frozenset(), stated=None):
+                 without: frozenset = frozenset(), stated=None, together=None):
         """The compiled grammar for ``actions`` (cached by its EBNF text); ``child_rules`` as in
         :func:`~toolkit.model.grammar.child_rules_for` (looked up in the shipped palettes when None);
-        ``names``: nodes may carry a ``name`` attribute; ``without`` and ``stated`` as in :func:`compile_ebnf`."""
+        ``names``: nodes may carry a ``name`` attribute; ``without``, ``stated`` and ``together`` as in
+        :func:`compile_ebnf`."""
         import xgrammar as xgr
 
         if child_rules is None:
             child_rules = child_rules_for(actions)
         ebnf = compile_ebnf(actions, repair=repair, limits=self.limits, child_rules=child_rules, names=names,
-                            without=frozenset(without), stated=stated)
+                            without=frozenset(without), stated=stated, together=together)
         found = self._grammars.get(ebnf)
         if found is None:
             if self._compiler is None:
@@ -189,7 +190,8 @@ class Decoder:
                deadline: float | None = None, tree_id: str = "MainTree",
                child_rules: dict | None = None, dataflow: bool = True, speculate: int = 0,
                repeats: bool = True, require: Sequence[str] = (), prefix: str = "",
-               copy_from: str = "", copy_weight: float = 0.0, hint: Sequence[int] = ()) -> DecodeStats:
+               copy_from: str = "", copy_weight: float = 0.0, hint: Sequence[int] = (),
+               setups: dict | None = None) -> DecodeStats:
         """``k`` samples continuing ``prompt_ids``; ``grammar`` from :meth:`compiled` (None: unconstrained).
         ``dataflow``: input ports point only to keys written earlier (constrained main trees only).
         ``repeats``: no leaf repeats its previous sibling in a sequence, no node names one world
@@ -205,6 +207,8 @@ class Decoder:
         answer keeps to that skeleton (:mod:`toolkit.model.copying`; constrained main trees only).
         ``hint``: the tokens of an earlier answer this one is likely to repeat (one decoded again from
         a ``prefix`` inside it); drafts come from it first (:func:`~toolkit.model.drafts.hint_draft`).
+        ``setups``: the palette's set-up pairs (:func:`~toolkit.model.placement.setup_steps`): with
+        ``repeats``, a step right after its set-up in a sequence takes the set-up's shared values.
 
         ``deadline`` (a :func:`time.perf_counter` value) stops every row still running, unfinished, and
         sets :attr:`DecodeStats.timed_out`."""
@@ -235,7 +239,8 @@ class Decoder:
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
         # a repair's fallback may not say its previous child again either (the leaf has just failed)
-        policy = repeat_policy(actions, repair=tree_id == "Repair") if grammar is not None and repeats else None
+        policy = repeat_policy(actions, repair=tree_id == "Repair", setups=setups) \
+            if grammar is not None and repeats else None
         guards = (ports, policy if policy is not None and (policy.values or policy.fixed) else None)
         require = tuple(require) if grammar is not None else ()
         copy = (skeleton(copy_from), float(copy_weight)) \

@@ -101,10 +101,21 @@ class _Builder:
             return "status_value"
         return "text_value"
 
-    def attributes(self, ports) -> str:
+    def attributes(self, ports, together: Sequence[Mapping[str, str]] = ()) -> str:
+        """The rule text for an element's attributes in ``ports``' order; ``together``: the only
+        combinations some ports may take, each ``{port: literal}`` (one alternative per combination)."""
+        combos = [c for c in together if c and all(v and not set(v) & set('"<>&') for v in c.values())]
+        if combos:
+            return "(" + " | ".join(f"({self._attributes(ports, combo)})" for combo in combos) + ")"
+        return self._attributes(ports, {})
+
+    def _attributes(self, ports, fixed: Mapping[str, str]) -> str:
         parts = []
         names = {p.name for p in ports}
         for port in ports:
+            if port.name in fixed:
+                parts.append(_lit(f' {port.name}="{fixed[port.name]}"'))
+                continue
             value = self.value_rule(port)
             attr = f"{_lit(' ' + port.name + '=' + chr(34))} {value} {_lit(chr(34))}"
             required = port.required and port.default is None and getattr(port, "direction", "input") != "output"
@@ -160,12 +171,15 @@ def _stated_rule(b: _Builder, port: str, literals) -> str | None:
 
 def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = None,
                  child_rules: dict | None = None, names: bool = True, without: frozenset = frozenset(),
-                 stated: Mapping[str, Sequence[str]] | None = None) -> str:
+                 stated: Mapping[str, Sequence[str]] | None = None,
+                 together: Mapping[str, Sequence[Mapping[str, str]]] | None = None) -> str:
     """The EBNF text (xgrammar's dialect) for a request's ``actions`` (:class:`ActionSpec` list);
     ``names``: nodes may carry a ``name`` attribute; ``without``: built-in controls and decorators
     not to offer (a repair of a leaf whose retries ran out gets no ``RetryUntilSuccessful``);
     ``stated``: built-in decorator port -> the only literals it may take (``Timeout``'s ``msec``
-    from the durations a description states, :func:`toolkit.generators.quantities.builtin_stated`)."""
+    from the durations a description states, :func:`toolkit.generators.quantities.builtin_stated`);
+    ``together``: action name -> the only combinations of port values its element may carry
+    (``Stack``'s stated (object, on) pairs, :func:`toolkit.generators.stacks.grounded_stacks`)."""
     limits = limits or GrammarLimits()
     child_rules = child_rules or {}
     b = _Builder(limits, names)
@@ -194,7 +208,7 @@ def compile_ebnf(actions, repair: bool = False, limits: GrammarLimits | None = N
         if action.name in seen:
             continue
         seen.add(action.name)
-        attrs = b.attributes(action.ports)
+        attrs = b.attributes(action.ports, (together or {}).get(action.name, ()))
         if action.kind in ("control", "decorator"):
             low, high = child_rules.get(action.name) or _default_rule(action.kind, limits)
             high = max(low, limits.max_children) if high is None else high

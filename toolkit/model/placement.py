@@ -119,9 +119,10 @@ def before_dependents(points: list[Insertion], text: str, name: str, after: dict
 
 
 def ranked_insertions(decoder, prompt_ids: list[int], row: list[int], redirected: int,
-                      after: dict | None = None) -> list[tuple[float, Insertion]]:
+                      after: dict | None = None, policy=None) -> list[tuple[float, Insertion]]:
     """The :func:`insertion_points` of the leaf the cover guard wrote at token ``redirected`` of
-    ``row`` (only those :func:`before_dependents` keeps, with ``after``), with their scores
+    ``row`` (only those :func:`before_dependents` keeps, with ``after``, and, with ``policy``, a
+    :class:`~toolkit.model.repeats.RepeatPolicy`, those it :meth:`fits` after), with their scores
     (:meth:`~toolkit.model.decode.Decoder.continuation_scores`), best first; empty when that leaf
     or a place for it cannot be read, or when the end is the only place."""
     tokenizer = decoder.tokenizer
@@ -132,6 +133,8 @@ def ranked_insertions(decoder, prompt_ids: list[int], row: list[int], redirected
     boundaries = token_boundaries(tokenizer, row[:redirected])
     every = [p for p in insertion_points(text, name) if p.cut in boundaries]
     points = before_dependents(every, text, name, after or {})
+    if policy is not None:
+        points = [p for p in points if p.at_end or policy.fits(text[:p.cut], name)]
     if not points or not any(p.at_end for p in every) or (len(points) < 2 and points[0].at_end):
         return []
     cuts = [(boundaries[p.cut], tokenizer(p.continuation, add_special_tokens=False)["input_ids"]) for p in points]

@@ -23,7 +23,14 @@ that would complete them:
   after ``ReactiveSequence`` of ``GoToDock`` instead (nav-easy-10, measured);
 * **a node naming one world value in two ports**: ``<Stack object="red_large" on="red_large"/>``,
   a path from a place to itself. A value another attribute of the same element already holds is
-  refused where the port's values include it.
+  refused where the port's values include it;
+* **a step that ignores the set-up it follows**: right after ``<Pick object="yellow_large"/>`` in a
+  sequence, a ``Place`` or ``Stack`` (whose palette ``after`` names ``Pick`` with the shared port
+  ``object``) is of the cube in the gripper, so its ``object`` may take only ``yellow_large``
+  (:attr:`RepeatPolicy.setups`, new trees only). Where that step cannot take the held value at
+  all (the stated stacking, :mod:`toolkit.generators.stacks`, never puts the tower's base on
+  anything), its tag is refused there: the zero-shot adapter picked the base of "a tower in zone
+  B" and stacked the middle cube, never picked, on it.
 
 Like :class:`~toolkit.model.dataflow.PointerGuard` it narrows the grammar's mask, never widens
 it: every tree the decoder writes is still one the grammar (and so the validator) accepts, and
@@ -78,12 +85,44 @@ class RepeatPolicy:
     names: frozenset = frozenset()
     #: parents under which a child may not repeat its previous sibling
     scopes: frozenset = SEQUENCES
+    #: action -> its set-up step -> the ports they share (the palette's ``after``,
+    #: :func:`~toolkit.model.placement.setup_steps`): right after its set-up in a sequence, a step's
+    #: shared ports take the set-up's values
+    setups: dict = field(default_factory=dict)
+
+    def held(self, parent: str, sibling: tuple[str, list] | None, name: str) -> dict[str, str]:
+        """``port -> value`` that an element ``name`` written right after ``sibling`` (its name and
+        attributes) under ``parent`` must take from it: the world values of the ports it shares with
+        its set-up step (``Place`` after ``Pick object="red_small"``: ``{"object": "red_small"}``)."""
+        if sibling is None or parent not in SEQUENCES:
+            return {}
+        sibling_name, attributes = sibling
+        shared = self.setups.get(name, {}).get(sibling_name)
+        if not shared:
+            return {}
+        given = dict(attributes)
+        return {port: given[port] for port in shared
+                if given.get(port) and not given[port].startswith("{") and port in self.values.get(sibling_name, {})
+                and given[port] in self.values[sibling_name][port]}
+
+    def fits(self, text: str, name: str) -> bool:
+        """Can an element ``name`` come right after ``text`` (an unfinished document ending between
+        elements) as far as its set-up is concerned: does each value it must take from its previous
+        sibling (:meth:`held`) stand among the values its port offers?"""
+        sibling = previous_sibling(text)
+        if sibling is None:
+            return True
+        parent, sibling_name, attributes = sibling
+        ports = self.values.get(name, {})
+        return all(port not in ports or value in ports[port]
+                   for port, value in self.held(parent, (sibling_name, attributes), name).items())
 
 
-def repeat_policy(actions, repair: bool = False) -> RepeatPolicy:
+def repeat_policy(actions, repair: bool = False, setups: dict | None = None) -> RepeatPolicy:
     """The policy for ``actions`` (the request's, as grounded for it). ``repair``: a Fallback's
     child may not repeat its previous sibling either, and a leaf whose tag decides its copy is
-    refused at the tag (see the module docstring)."""
+    refused at the tag (see the module docstring). ``setups``: the palette's set-up pairs
+    (:func:`~toolkit.model.placement.setup_steps`), for new trees."""
     from .grammar import CONTROLS, DECORATORS, LEAVES
 
     values = port_values(actions)
@@ -95,7 +134,8 @@ def repeat_policy(actions, repair: bool = False) -> RepeatPolicy:
         if all(len(found) == 1 for found in ports.values()):
             fixed[action.name] = {name: next(iter(found)) for name, found in ports.items()}
     names = frozenset(a.name for a in actions) | {name for name, *_ in CONTROLS} | set(DECORATORS) | set(LEAVES)
-    return RepeatPolicy(values, fixed, names, SEQUENCES | FALLBACKS if repair else SEQUENCES)
+    return RepeatPolicy(values, fixed, names, SEQUENCES | FALLBACKS if repair else SEQUENCES,
+                        {} if repair else dict(setups or {}))
 
 
 def _policy(values) -> RepeatPolicy:
@@ -159,6 +199,9 @@ class RepeatGuard:
         sibling = previous_sibling(text[:offset + opened.start()])
         if sibling is not None:
             parent, sibling_name, sibling_attributes = sibling
+            held = policy.held(parent, (sibling_name, sibling_attributes), name).get(port)
+            if held in allowed:
+                refused |= allowed - {held}
             same_so_far = sibling_attributes[:len(written)] == written
             if parent in policy.scopes and sibling_name == name and same_so_far \
                     and len(sibling_attributes) == len(written) + 1 and sibling_attributes[-1][0] == port:
@@ -168,32 +211,35 @@ class RepeatGuard:
             return None  # nothing to refuse, or nothing left to write
         return typed, allowed, frozenset(refused)
 
-    def refused_tag(self, text: str, values) -> tuple[str, str] | None:
-        """``(tag so far, the refused tag)`` when ``text`` ends inside an element's tag name (or
-        right after its ``<``) and the previous sibling is a leaf any element of that tag would copy
-        (:attr:`RepeatPolicy.fixed`), under a parent of the policy's scopes; else None."""
+    def refused_tag(self, text: str, values) -> tuple[str, frozenset] | None:
+        """``(tag so far, the refused tags)`` when ``text`` ends inside an element's tag name (or
+        right after its ``<``) and the previous sibling, under a parent of the policy's scopes, is
+        a leaf any element of its tag would copy (:attr:`RepeatPolicy.fixed`), or the set-up of a
+        step that cannot take the value it holds (:meth:`RepeatPolicy.held`); else None."""
         tail = text[-80:]
         opened = OPEN_TAG.search(tail)
         if opened is None:
             return None
         policy = _policy(values)
-        sibling = previous_sibling(text[:len(text) - len(tail) + opened.start()])
+        before = text[:len(text) - len(tail) + opened.start()]
+        sibling = previous_sibling(before)
         if sibling is None:
             return None
         parent, name, attributes = sibling
         typed = opened.group(1) or ""
-        if parent not in policy.scopes or not name.startswith(typed) or not _is_copy(policy.fixed, name, attributes):
-            return None
-        return typed, name
+        refused = {step for step in policy.setups if step.startswith(typed) and not policy.fits(before, step)}
+        if parent in policy.scopes and name.startswith(typed) and _is_copy(policy.fixed, name, attributes):
+            refused.add(name)
+        return (typed, frozenset(refused)) if refused else None
 
     def rule(self, text: str, values) -> tuple[str, list[int]] | None:
         """None (no say) or ``("refuse", ids)`` for the token after ``text``."""
         policy = _policy(values)
         tag = self.refused_tag(text, policy)
         if tag is not None:
-            typed, name = tag
-            kept = [n for n in policy.names if n != name and n.startswith(typed)]
-            return self._refuse({name}, typed, kept, _TAG_ENDS, _leads_to_name)
+            typed, names = tag
+            kept = [n for n in policy.names if n not in names and n.startswith(typed)]
+            return self._refuse(names, typed, kept, _TAG_ENDS, _leads_to_name)
         found = self.refused_values(text, policy)
         if found is None:
             return None
@@ -237,8 +283,9 @@ def _leads_to_name(written: str, name: str) -> bool:
 def find_repeats(text: str, values) -> list[str]:
     """What the guard refuses, found in a finished document ``text``: one line per leaf that repeats
     its previous sibling under a parent of the policy's scopes (its last attribute a world value,
-    or its tag fixing every port), and per node naming one world value in two ports (``values``: a
-    :class:`RepeatPolicy`, or a bare :func:`port_values` mapping). Empty for the decoder's trees."""
+    or its tag fixing every port), per node naming one world value in two ports, and per step
+    that does not take the value of the set-up right before it (``values``: a :class:`RepeatPolicy`,
+    or a bare :func:`port_values` mapping). Empty for the decoder's trees."""
     from ..tree.xmlsafe import parse_xml
 
     policy = _policy(values)
@@ -251,6 +298,12 @@ def find_repeats(text: str, values) -> list[str]:
             for i, (port, value) in enumerate(named):
                 if any(v == value for _, v in named[:i]):
                     found.append(f"{element.tag} names {value} twice ({port})")
+            if before is not None and not len(before) and parent.tag in SEQUENCES:
+                for port, value in policy.held(parent.tag, (before.tag, list(before.attrib.items())),
+                                               element.tag).items():
+                    if element.attrib.get(port) not in (None, value):
+                        found.append(f"{element.tag} {dict(element.attrib)} does not take {port}={value!r} "
+                                     f"from the {before.tag} before it")
             if parent.tag not in policy.scopes or before is None or len(before) or len(element) \
                     or before.tag != element.tag:
                 continue

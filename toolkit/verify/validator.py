@@ -94,6 +94,7 @@ class _Checker:
         self.tree_ids = {t.id for t in doc.trees if t.id}
         self.models = {**doc.models}
         self._stated = None   # the description's quantities, read on first need (V122)
+        self._stacks = None   # the description's stacking, read on first need (V123)
 
     # -- helpers --------------------------------------------------------------
     def err(self, code: str, message: str, line: int | None, path: str | None = None, hint: str | None = None):
@@ -276,6 +277,8 @@ class _Checker:
                     self.check_script(f"{type_id}.{key}", value, node, path)
                 elif self.options.description:
                     self.check_stated_number(type_id, port, model.builtin, value, node, path)
+        if self.options.description:
+            self.check_stated_stack(model, node, path)
         for port in model.ports.values():
             if port.required and port.is_input and port.default is None and port.name not in node.attributes:
                 self.err("V103", f"{type_id} needs the port {port.name!r}", node.line, path,
@@ -306,6 +309,32 @@ class _Checker:
             self.warn("V122", f"{type_id}.{port.name}={value!r}, but the description states "
                       f"{' or '.join(stated)} ({port_unit(port, builtin)[0]})", node.line, path,
                       hint=CODES_HINT["V122"])
+
+    def check_stated_stack(self, model: NodeModel, node: Node, path: str) -> None:
+        """A Stack of two named cubes that is none of the stackings the description states, when
+        it states any (V123, a warning: "the large red cube at the bottom, the medium green cube on
+        it" and ``<Stack object="red_large" on="green_medium"/>``)."""
+        from ..generators.stacks import LOWER, STACK, UPPER, read_stacks
+
+        if model.name != STACK:
+            return
+        upper, lower = node.attributes.get(UPPER, ""), node.attributes.get(LOWER, "")
+        if not upper or not lower or is_blackboard_pointer(upper) or is_blackboard_pointer(lower):
+            return
+        if self._stacks is None:
+            # the cubes the palette's ports offer (a palette bound to a world), else those the document names
+            cubes = set()
+            for name in (UPPER, LOWER):
+                port = model.ports.get(name)
+                cubes |= set(getattr(port, "values", None) or ())
+            for stack, _ in self.doc.walk() if not cubes else ():
+                if stack.type_id == STACK:
+                    cubes |= {stack.attributes.get(UPPER, ""), stack.attributes.get(LOWER, "")} - {""}
+            self._stacks = read_stacks(self.options.description or "", sorted(cubes)).goals
+        if self._stacks and (upper, lower) not in self._stacks:
+            stated = ", ".join(f"{u} on {l}" for u, l in self._stacks)
+            self.warn("V123", f"{STACK} puts {upper} on {lower}, but the description states {stated}",
+                      node.line, path, hint=CODES_HINT["V123"])
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
         """A port with a unit left out, whose default is none of the quantities the description
