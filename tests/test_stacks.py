@@ -155,7 +155,8 @@ def test_reference_trees_survive_stack_grounding(task_id):
 
 
 def test_stack_grounding_narrows_the_ports_and_keeps_the_base_in_place():
-    text = "Build a tower: the large red cube at the bottom, the medium green cube on it and the small yellow cube on top."
+    text = ("Build a tower: the large red cube at the bottom, the medium green cube on it and the small yellow cube "
+            "on top.")
     actions, together = grounded_stacks(text, tabletop_actions())
     assert together == {"Stack": [{"object": "green_medium", "on": "red_large"},
                                   {"object": "yellow_small", "on": "green_medium"}]}

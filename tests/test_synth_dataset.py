@@ -55,7 +55,8 @@ def test_records_have_the_same_keys_and_our_instruction(split):
 
 
 def test_every_record_is_valid_against_its_own_action_list(split):
-    """Valid, and every number on a port with a unit is one the record's description states (V122)."""
+    """Valid, every number on a port with a unit is one the record's description states (V122),
+    and every Stack one of the stackings it states (V123)."""
     train, test = split
     assert check_records(train + test) == []
 
@@ -67,6 +68,15 @@ def test_a_record_whose_tree_invents_a_number_is_a_problem(split):
     wrong = dict(record, output=re.sub(r'min_battery="[^"]*"', 'min_battery="0.987"', record["output"]))
     [problem] = check_records([wrong])
     assert problem.startswith(record["id"]) and "V122" in problem
+
+
+def test_a_record_whose_tree_stacks_upside_down_is_a_problem(split):
+    train, _ = split
+    record = next(r for r in train if re.search(r'<Stack object="[a-z]+_[a-z]+" on="[a-z]+_[a-z]+"', r["output"]))
+    wrong = dict(record, output=re.sub(r'<Stack object="([a-z_]+)" on="([a-z_]+)"', r'<Stack object="\2" on="\1"',
+                                       record["output"]))
+    [problem] = check_records([wrong])
+    assert problem.startswith(record["id"]) and "V123" in problem
 
 
 def test_template_descriptions_mention_every_behaviour(split):

@@ -12,7 +12,8 @@ The reader works on the description alone, like the rest of the grounding
 for numbers). It finds the cubes a sentence names (the same mentions the grounding counts) and
 reads two kinds of statement:
 
-* a pair: "put A on top of B", "A onto B", "stack A on B", "A belongs on top of B";
+* a pair: "put A on top of B", "A onto B", "stack A on B", "A belongs on top of B", and "grasp A,
+  then put it on top of B" (an "it" that a verb of putting takes is the cube named last);
 * layers: "A at the bottom, B in the middle and C on top", "A as its base and B above it",
   "a tower on A: B, then C on top, in that order" (each cube on the one before it, bottom up).
 
@@ -55,7 +56,8 @@ _GOAL = {"put", "place", "stack", "set", "move", "goes", "go", "belongs", "belon
 _PUTTING = {"put", "set", "stack", "place", "drop", "lay", "move", "pile"}
 _NEGATION = {"don", "dont", "not", "never", "t"}
 #: the words between two cubes that say the first goes on the second (articles dropped)
-_PAIR_GAPS = {("on",), ("onto",), ("on", "to"), ("atop",), ("on", "top", "of"), ("upon",), ("down", "on", "top", "of")}
+_PAIR_GAPS = {("on",), ("onto",), ("on", "to"), ("atop",), ("on", "top", "of"), ("upon",),
+              ("down", "on", "top", "of")}
 #: a cube's role in a layered statement: (words after it, rank from the bottom)
 _ROLES = ((("at", "bottom"), 0), (("as", "base"), 0), (("as", "its", "base"), 0), (("as", "the", "base"), 0),
           (("on", "bottom"), 0), (("in", "middle"), 1), (("on", "it"), 1), (("above", "it"), 1),
@@ -150,7 +152,9 @@ def _role(words: list[str], mention: _Mention, limit: int) -> int | None:
     after = _without_articles(words[mention.end:limit])
     for i in range(len(after)):
         for phrase, rank in _ROLES:
-            if after[i:i + len(phrase)] == phrase and not (rank == 2 and after[i + len(phrase):i + len(phrase) + 1] == ("of",)):
+            end = i + len(phrase)
+            # "on top" is the top layer, "on top of" the start of a pair
+            if after[i:end] == phrase and not (rank == 2 and after[end:end + 1] == ("of",)):
                 return rank
     return None
 
@@ -170,7 +174,7 @@ def read_stacks(description: str, objects: Sequence[str]) -> StackReading:
                 if pair not in reading.goals:
                     reading.goals.append(pair)
             continue
-        for lower_at, (upper, lower) in enumerate(zip(inside, inside[1:]), start=1):
+        for upper, lower in zip(inside, inside[1:]):
             gap = _without_articles(words[upper.end:lower.start])
             # "A goes on B", "A belongs on top of B", "A is sitting on B": leading verbs say the mood
             verbs = 0
@@ -209,7 +213,8 @@ def _layers(words: list[str], inside: list[_Mention], start: int, stop: int) -> 
         order = [base] + rest
     else:
         # "a tower on A: B, then C", "stack A, B and C, bottom to top": as said
-        before = [i for i in order if _without_articles(words[max(start, inside[i].start - 3):inside[i].start])[-1:] == ("on",)]
+        before = [i for i in order
+                  if _without_articles(words[max(start, inside[i].start - 3):inside[i].start])[-1:] == ("on",)]
         if before:
             order = before[:1] + [i for i in order if i != before[0]]
     cubes = [inside[i].value for i in order]
