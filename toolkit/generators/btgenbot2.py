@@ -36,7 +36,9 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   node names one world value in two ports (``MoveTo X`` twice in a row,
                   ``Stack object="A" on="A"``): those values are refused; in a repair, no
                   fallback's child repeats its previous sibling either, refused at the tag where
-                  its value cannot differ (:mod:`toolkit.model.repeats`)
+                  its value cannot differ; in a new tree, a step right after its set-up (the
+                  palette's ``after``: ``Place`` after ``Pick``) takes the set-up's shared values
+                  (:mod:`toolkit.model.repeats`)
 ``names``         ``false`` (default): the grammar offers no ``name`` attribute. The embedded
                   model, trained on trees without one, put places there
                   (``<GoToDock name="shelf_d"/>``); ``true`` allows a name on every node
