@@ -42,7 +42,8 @@ STACK, UPPER, LOWER = "Stack", "object", "on"
 #: the action that lifts a cube, and its port that names the cube
 PICK, PICKED = "Pick", "object"
 
-_TOKEN = re.compile(r"[a-z0-9]+|[,.;:!?]")
+# the grounding's own word list, so that a word index here is one in coverage.mention_positions
+from .coverage import _WORD as _TOKEN  # noqa: E402
 _SENTENCE_END = {".", ";", "!", "?"}
 #: nouns that end a cube's mention ("the small red cube", "the large blue one")
 _NOUNS = {"cube", "cubes", "block", "blocks", "one", "box"}
