@@ -190,7 +190,8 @@ def test_qlora_without_bitsandbytes_is_a_diagnostic(dataset, tmp_path):
 def test_qlora_smoke_run_on_cpu(dataset, tmp_path):
     """QLoRA's code path (4-bit NF4 base through bitsandbytes, prepare_model_for_kbit_training,
     bf16 compute) is the GPU's; bitsandbytes quantizes on CPU too, so CI runs it for two real
-    steps, and the fp16 adapter it writes loads onto the full-precision base for inference.
+    steps (in fp32 compute where the CPU lacks bf16 instructions), and the fp16 adapter it writes
+    loads onto the full-precision base for inference.
 
     bitsandbytes lives outside the virtualenv (the Makefile puts it in ``.venv/qlora``), so the
     run is a subprocess with that folder on PYTHONPATH; offline, so its import-time look for a hub
@@ -213,14 +214,17 @@ def test_qlora_smoke_run_on_cpu(dataset, tmp_path):
                           "--eval-samples", "1", "--eval-max-new-tokens", "8", "--max-steps", "2"],
                          env=env, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "QLoRA (4-bit NF4, bf16 compute) on cpu" in run.stderr and "step 2/2" in run.stderr
+    from toolkit.train.loop import qlora_compute
+
+    method = f"QLoRA (4-bit NF4, {qlora_compute('cpu')} compute) on cpu"
+    assert method in run.stderr and "step 2/2" in run.stderr
     log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     losses = [entry["loss"] for entry in log if "loss" in entry]
     assert len(losses) == 2 and all(0 < loss < 20 for loss in losses)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["method"].startswith("QLoRA") and summary["test_data"].endswith("test.jsonl")
     card = (out / "adapter" / "README.md").read_text()
-    assert "| method | QLoRA (4-bit NF4, bf16 compute) on cpu |" in card and "test.jsonl" in card
+    assert f"| method | {method} |" in card and "test.jsonl" in card
     weights = out / "adapter" / "adapter_model.safetensors"
     with safe_open(str(weights), "pt") as handle:
         tensors = {k: handle.get_tensor(k) for k in handle.keys()}
@@ -262,6 +266,19 @@ def test_sigterm_stops_training_like_ctrl_c():
     finally:
         restore()
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_qlora_computes_in_fp32_on_a_cpu_without_bf16_instructions():
+    """Regression: QLoRA's bf16 compute on an AVX2-only EPYC made the two-step smoke run take over
+    five minutes of the suite; where the CPU lacks bf16 its 4-bit layers compute in fp32."""
+    from toolkit.train.loop import qlora_compute
+
+    avx2 = "processor\t: 0\nflags\t\t: fpu avx2 fma\n"
+    amx = "processor\t: 0\nflags\t\t: fpu avx2 avx512f avx512_bf16 amx_bf16 amx_tile\n"
+    assert qlora_compute("cpu", avx2) == "fp32"
+    assert qlora_compute("cpu", amx) == "bf16"
+    assert qlora_compute("cpu", "no flags here") == "bf16"  # unknown: the recipe's default
+    assert qlora_compute("cuda", avx2) == "bf16"
 
 
 def test_bf16_on_a_cpu_without_bf16_instructions_is_warned_about():

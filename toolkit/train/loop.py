@@ -3,7 +3,8 @@
 One command for both kinds of machine: on CPU the base model is trained in fp32 (or under bf16
 autocast with ``precision="bf16"``); with CUDA and bitsandbytes present the base model is loaded
 in 4-bit NF4 (QLoRA) with bf16 compute, unless ``qlora=False``; ``qlora=True`` runs QLoRA on a
-CPU as well (the GPU's code path, so the tests can run it; bf16 LoRA stays the CPU's recipe).
+CPU as well (the GPU's code path, so the tests can run it; bf16 LoRA stays the CPU's recipe), with
+fp32 compute where the CPU lacks bf16 instructions (:func:`qlora_compute`).
 Gradient accumulation turns micro-batches of ``batch_size`` into the effective batch
 (``effective_batch``, 16 by default).
 Examples are padded per micro-batch, so short trees cost short steps.
@@ -113,6 +114,13 @@ def cpu_has_bf16(cpuinfo: str | None = None) -> bool | None:
     return any(flag in flags for flag in BF16_CPU_FLAGS)
 
 
+def qlora_compute(device: str, cpuinfo: str | None = None) -> str:
+    """The compute precision of QLoRA's 4-bit layers: bf16 (the GPU's recipe), except on a CPU known
+    to lack bf16 instructions, where bf16 products run a reference loop (a two-step smoke run took
+    over five minutes on an AVX2-only EPYC) and fp32 keeps the same 4-bit code path at full speed."""
+    return "fp32" if device == "cpu" and cpu_has_bf16(cpuinfo) is False else "bf16"
+
+
 def bf16_warning(device: str, precision: str, cpuinfo: str | None = None) -> str | None:
     """The L006 warning when bf16 autocast is asked for on a CPU without bf16 instructions, else None."""
     if device != "cpu" or precision != "bf16" or cpu_has_bf16(cpuinfo) is not False:
@@ -151,7 +159,7 @@ def _hardware(device: str) -> str:
     return f"CPU ({platform.processor() or platform.machine()}, {os.cpu_count()} cores)"
 
 
-def _load_base(config: TrainConfig, device: str, qlora: bool):
+def _load_base(config: TrainConfig, device: str, qlora: bool, compute: str = "bf16"):
     import torch
     from transformers import AutoModelForCausalLM
 
@@ -164,7 +172,8 @@ def _load_base(config: TrainConfig, device: str, qlora: bool):
         from transformers import BitsAndBytesConfig
 
         kwargs["quantization_config"] = BitsAndBytesConfig(load_in_4bit=True, bnb_4bit_quant_type="nf4",
-                                                           bnb_4bit_compute_dtype=torch.bfloat16,
+                                                           bnb_4bit_compute_dtype=torch.bfloat16 if compute == "bf16"
+                                                           else torch.float32,
                                                            bnb_4bit_use_double_quant=True)
         # bitsandbytes quantizes on CPU too (0.46 and later), which is how CI tests this path
         kwargs["device_map"] = {"": 0 if device == "cuda" else "cpu"}
@@ -326,7 +335,8 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     test_records = read_jsonl(test_path)[: config.eval_samples] if test_path and config.eval_samples > 0 else []
 
     started_load = time.perf_counter()
-    model, tokenizer, base = _load_base(config, device, qlora)
+    compute = qlora_compute(device) if qlora else config.precision
+    model, tokenizer, base = _load_base(config, device, qlora, compute)
     instruction = instruction_text(config)
     examples, max_length, dropped = prepare(records, tokenizer, config.max_length, config.max_length_cap,
                                             instruction)
@@ -358,9 +368,9 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
         scheduler.load_state_dict(torch.load(checkpoint / "scheduler.pt", weights_only=True))
         step, evaluations, train_seconds = state["step"], state.get("evaluations", []), state.get("train_seconds", 0.0)
         _say(progress, f"resuming {out} from {checkpoint.name} (step {step} of {total_steps})")
-    method = (f"QLoRA (4-bit NF4, bf16 compute) on {device}" if qlora else
+    method = (f"QLoRA (4-bit NF4, {compute} compute) on {device}" if qlora else
               f"LoRA ({'bf16 autocast' if config.precision == 'bf16' else 'fp32'}) on {device}")
-    slow = bf16_warning(device, "bf16" if qlora else config.precision)
+    slow = bf16_warning(device, compute)
     if slow:
         _say(progress, slow)
     _say(progress, f"training {base} with {method}: {len(examples)} examples ({dropped} longer than "
@@ -370,7 +380,7 @@ def train(config: TrainConfig, progress=lambda m: print(m, file=sys.stderr, flus
     out.mkdir(parents=True, exist_ok=True)
     log = (out / "log.jsonl").open("a", encoding="utf-8")
     pad_id = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else tokenizer.eos_token_id
-    use_autocast = qlora or config.precision == "bf16"
+    use_autocast = compute == "bf16"
 
     def order(epoch: int) -> list[int]:
         indices = list(range(len(examples)))
