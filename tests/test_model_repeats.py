@@ -242,12 +242,72 @@ def test_a_step_that_cannot_take_the_held_value_is_refused_at_its_tag():
         rule = RepeatGuard(texts).rule(text, policy)
         return set() if rule is None else {texts[i] for i in rule[1]}
 
-    assert refused_tags(HEAD + '<Sequence><Pick object="red_large"/><') == {"Stack", "St"}
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_large"/><') == {"Stack", "St", "Pick"}
     assert refused_tags(HEAD + '<Sequence><Pick object="red_large"/><St') == {"ack"}
-    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><') == set()
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><') == {"Pick"}  # the gripper is full
     assert not policy.fits(HEAD + '<Sequence><Pick object="red_large"/>', "Stack")
     assert policy.fits(HEAD + '<Sequence><Pick object="red_large"/>', "Place")
     assert policy.fits(HEAD + '<Sequence><Pick object="red_small"/>', "Stack")
     doc = HEAD + '<Sequence><Pick object="red_small"/><Place object="green_medium" target="bin_red"/></Sequence>'
     assert find_repeats(doc + "</BehaviorTree></root>", policy) == [
         "Place {'object': 'green_medium', 'target': 'bin_red'} does not take object='red_small' from the Pick before it"]
+
+
+def test_a_step_that_holds_something_does_not_follow_itself_in_a_sequence():
+    """Regression (manip-medium-04, zero-shot): ``Pick yellow_large`` then ``Pick green_medium``, the
+    base still in the gripper. Right after a Pick in a sequence another Pick is refused at its tag;
+    under a Fallback (a retry), in a repair, after a step that holds nothing, or without the
+    palette's set-up pairs it stays. A set-up sharing no port (``MoveTo`` before ``OpenDoor``)
+    holds nothing: waypoints follow each other."""
+    policy = repeat_policy(HELD_ACTIONS, setups=SETUPS)
+    texts = ["Pick", "Pi", "ck", "P", "Place", "Stack", "Sequence"]
+
+    def refused_tags(text: str, which=policy) -> set[str]:
+        rule = RepeatGuard(texts).rule(text, which)
+        return set() if rule is None else {texts[i] for i in rule[1]}
+
+    assert policy.holds("Pick") and not policy.holds("Place")
+    assert refused_tags(HEAD + '<Sequence><Pick object="{cube}"/><') == {"Pick", "Pi"}
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><Pi') == {"ck"}
+    assert refused_tags(HEAD + '<Fallback><Pick object="red_small"/><') == set()
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><', repeat_policy(HELD_ACTIONS)) == set()
+    assert refused_tags(HEAD + '<Sequence><Pick object="red_small"/><',
+                        repeat_policy(HELD_ACTIONS, repair=True, setups=SETUPS)) == set()
+    placed = HEAD + '<Sequence><Pick object="red_small"/><Place object="red_small" target="bin_red"/><'
+    assert "Pick" not in refused_tags(placed)  # the gripper is empty again
+    assert not policy.fits(HEAD + '<Sequence><Pick object="red_small"/>', "Pick")
+    assert policy.fits(HEAD + '<Sequence><Pick object="red_small"/>', "Place")
+    doors = repeat_policy([ActionSpec("MoveTo", ports=[PortSpec("location", type="location", values=["a", "b"])]),
+                           ActionSpec("OpenDoor")], setups={"OpenDoor": {"MoveTo": ()}})
+    assert not doors.holds("MoveTo") and doors.fits(HEAD + '<Sequence><MoveTo location="a"/>', "MoveTo")
+    doc = HEAD + '<Sequence><Pick object="yellow_large"/><Pick object="green_medium"/></Sequence></BehaviorTree></root>'
+    assert find_repeats(doc, policy) == [
+        "Pick {'object': 'green_medium'} comes right after Pick {'object': 'yellow_large'}, "
+        "while what that one took is still held"]
+
+
+def test_a_step_that_takes_the_held_value_does_not_follow_one_that_took_it():
+    """Regression (manip-medium-04, zero-shot, once Pick after Pick was refused): ``Place
+    green_medium`` then ``Stack red_small on green_medium``, red never picked. Right after a Place
+    or Stack in a sequence, Place and Stack are refused at their tags (the gripper is empty) and
+    Pick stays; under a Fallback the second is an alternative and stays."""
+    policy = repeat_policy(HELD_ACTIONS, setups=SETUPS)
+    texts = ["Pick", "Place", "Pl", "Stack", "St", "P", "Sequence"]
+
+    def refused_tags(text: str) -> set[str]:
+        rule = RepeatGuard(texts).rule(text, policy)
+        return set() if rule is None else {texts[i] for i in rule[1]}
+
+    assert policy.takes("Place") == {"Pick"} and policy.takes("Pick") == frozenset()
+    placed = '<Pick object="red_small"/><Place object="red_small" target="bin_red"/><'
+    assert refused_tags(HEAD + "<Sequence>" + placed) == {"Place", "Pl", "Stack", "St"}
+    stacked = '<Pick object="red_small"/><Stack object="red_small" on="red_large"/><'
+    assert refused_tags(HEAD + "<Sequence>" + stacked) == {"Place", "Pl", "Stack", "St"}
+    assert refused_tags(HEAD + '<Fallback><Place object="red_small" target="bin_red"/><') == set()
+    assert policy.fits(HEAD + "<Sequence>" + placed[:-1], "Pick")
+    assert not policy.fits(HEAD + "<Sequence>" + placed[:-1], "Stack")
+    doc = HEAD + ('<Sequence><Pick object="green_medium"/><Place object="green_medium" target="bin_red"/>'
+                  '<Stack object="red_small" on="green_medium"/></Sequence></BehaviorTree></root>')
+    assert find_repeats(doc, policy) == [
+        "Stack {'object': 'red_small', 'on': 'green_medium'} comes right after "
+        "Place {'object': 'green_medium', 'target': 'bin_red'}, which left nothing held"]

@@ -305,7 +305,7 @@ def test_no_benchmark_reference_tree_has_a_number_its_task_does_not_state():
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
         report = validate_text(task.reference_path().read_text(), palette,
                                options=ValidationOptions(actions=set(task.actions), description=task.description))
-        assert report.valid and not {"V122", "V123"} & set(report.codes()), \
+        assert report.valid and not {"V122", "V123", "G209"} & set(report.codes()), \
             (path.stem, [d.format() for d in report.diagnostics])
 
 
@@ -325,6 +325,40 @@ def test_a_stack_the_description_does_not_state_is_a_warning():
         assert validate_text(tree(body), palette, options=ValidationOptions(description=words)).warnings == []
     other = "Put the small red cube in the red bin."   # states no stacking: nothing to compare with
     assert validate_text(upside_down, palette, options=ValidationOptions(description=other)).warnings == []
+
+
+def test_a_step_out_of_step_with_its_set_up_is_a_warning():
+    """G209, read from the palette's ``after`` (``Place`` and ``Stack`` after a ``Pick`` of their
+    object): a second Pick while the first cube is held (manip-medium-04, zero-shot), a Stack right
+    after a Place with nothing picked, a Place of another cube than the one just picked. Under a
+    Fallback, with a pointer, or for waypoints (``MoveTo`` holds nothing) it draws nothing."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("tabletop_manipulator")
+
+    def g209(body: str) -> list[str]:
+        return [d.message for d in validate_text(tree(f"<Sequence>\n{body}\n</Sequence>"), palette).warnings
+                if d.code == "G209"]
+
+    [message] = g209('<Pick object="yellow_large"/>\n<Pick object="green_medium"/>\n'
+                     '<Stack object="green_medium" on="yellow_large"/>')
+    assert message.startswith("Pick {'object': 'green_medium'} comes right after Pick {'object': 'yellow_large'}")
+    [message] = g209('<Pick object="green_medium"/>\n<Place object="green_medium" target="zone_b"/>\n'
+                     '<Stack object="red_small" on="green_medium"/>')
+    assert "which left nothing held" in message
+    [message] = g209('<Pick object="red_small"/>\n<Place object="green_medium" target="zone_b"/>')
+    assert "does not take object='red_small' from the Pick before it" in message
+    report = validate_text(tree('<Sequence>\n<Pick object="red_small"/>\n<Pick object="green_medium"/>\n</Sequence>'),
+                           palette)
+    assert report.valid and "G209" in report.codes()   # a warning: the tree still runs
+    assert g209('<Pick object="red_small"/>\n<Place object="red_small" target="zone_b"/>\n'
+                '<Pick object="green_medium"/>\n<Stack object="green_medium" on="red_small"/>') == []
+    assert g209('<Pick object="{cube}"/>\n<Place object="red_small" target="zone_b"/>') == []
+    assert g209('<Fallback>\n<Place object="red_small" target="bin_red"/>\n'
+                '<Place object="red_small" target="zone_a"/>\n</Fallback>') == []
+    waypoints = tree('<Sequence>\n<MoveTo location="shelf_a"/>\n<MoveTo location="shelf_b"/>\n'
+                     '<OpenDoor door="door_a"/>\n</Sequence>')
+    assert "G209" not in validate_text(waypoints, find_palette("mobile_base")).codes()
 
 
 def test_validate_reads_the_task_words_with_description(tmp_path, capsys):

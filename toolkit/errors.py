@@ -74,6 +74,9 @@ CODES: dict[str, tuple[str, str]] = {
     "G206": ("unused BehaviorTree", "the tree is never reached from the main tree"),
     "G207": ("blackboard key nothing provides", "the blackboard does not hold the key: write it first (an output port, SetBlackboard or Script) or use a literal"),
     "G208": ("blackboard key written on some paths only", "an earlier alternative may fail before writing the key: write it before the Fallback (or in every alternative), or use a literal"),
+    "G209": ("step out of step with its set-up (warning)",
+             "write a step right after the set-up it needs and give it the set-up's value (Pick, then Place or "
+             "Stack of that object), and use what a step holds before taking another"),
     # --- migration ----------------------------------------------------------------
     "M001": ("v3 construct not migrated", "btgen migrate left it in place: rewrite it by hand for v4 (see the reason)"),
     # --- CLI usage --------------------------------------------------------------

@@ -30,7 +30,13 @@ that would complete them:
   (:attr:`RepeatPolicy.setups`, new trees only). Where that step cannot take the held value at
   all (the stated stacking, :mod:`toolkit.generators.stacks`, never puts the tower's base on
   anything), its tag is refused there: the zero-shot adapter picked the base of "a tower in zone
-  B" and stacked the middle cube, never picked, on it.
+  B" and stacked the middle cube, never picked, on it. Nor may a step that holds something for a
+  later one (:meth:`RepeatPolicy.holds`: ``Pick``) follow another of its name in a sequence: the
+  zero-shot adapter picked a tower's base and then its middle cube, the base still in the gripper.
+  And a step that takes the held value (:meth:`RepeatPolicy.takes`) may not come right after one
+  that has just taken it: after ``Place`` the gripper is empty, and the adapter's next answer
+  placed the middle cube and then stacked the top one, never picked, on it. These pairs are read
+  as :mod:`toolkit.handover` reads them, as the validator's G209 does.
 
 Like :class:`~toolkit.model.dataflow.PointerGuard` it narrows the grammar's mask, never widens
 it: every tree the decoder writes is still one the grammar (and so the validator) accepts, and
@@ -44,6 +50,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from ..handover import follows, handover, holds, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
@@ -105,14 +112,28 @@ class RepeatPolicy:
                 if given.get(port) and not given[port].startswith("{") and port in self.values.get(sibling_name, {})
                 and given[port] in self.values[sibling_name][port]}
 
+    def holds(self, name: str) -> bool:
+        """Does a step ``name`` hold something a later step takes (:func:`toolkit.handover.holds`)?"""
+        return holds(self.setups, name)
+
+    def takes(self, name: str) -> frozenset:
+        """The set-ups whose held value a step ``name`` takes (:func:`toolkit.handover.takes`)."""
+        return takes(self.setups, name)
+
     def fits(self, text: str, name: str) -> bool:
         """Can an element ``name`` come right after ``text`` (an unfinished document ending between
         elements) as far as its set-up is concerned: does each value it must take from its previous
-        sibling (:meth:`held`) stand among the values its port offers?"""
+        sibling (:meth:`held`) stand among the values its port offers, and is the previous sibling,
+        in a sequence, neither a step that holds something (:meth:`holds`) of the same name (a second
+        ``Pick`` while the first cube is still in the gripper) nor, for a step that takes what its
+        set-up holds (:meth:`takes`), one that has just taken it (``Stack`` right after ``Place``,
+        nothing picked in between)?"""
         sibling = previous_sibling(text)
         if sibling is None:
             return True
         parent, sibling_name, attributes = sibling
+        if parent in SEQUENCES and follows(self.setups, sibling_name, name):
+            return False
         ports = self.values.get(name, {})
         return all(port not in ports or value in ports[port]
                    for port, value in self.held(parent, (sibling_name, attributes), name).items())
@@ -227,7 +248,8 @@ class RepeatGuard:
             return None
         parent, name, attributes = sibling
         typed = opened.group(1) or ""
-        refused = {step for step in policy.setups if step.startswith(typed) and not policy.fits(before, step)}
+        steps = set(policy.setups) | ({name} if policy.holds(name) else set())
+        refused = {step for step in steps if step.startswith(typed) and not policy.fits(before, step)}
         if parent in policy.scopes and name.startswith(typed) and _is_copy(policy.fixed, name, attributes):
             refused.add(name)
         return (typed, frozenset(refused)) if refused else None
@@ -299,11 +321,9 @@ def find_repeats(text: str, values) -> list[str]:
                 if any(v == value for _, v in named[:i]):
                     found.append(f"{element.tag} names {value} twice ({port})")
             if before is not None and not len(before) and parent.tag in SEQUENCES:
-                for port, value in policy.held(parent.tag, (before.tag, list(before.attrib.items())),
-                                               element.tag).items():
-                    if element.attrib.get(port) not in (None, value):
-                        found.append(f"{element.tag} {dict(element.attrib)} does not take {port}={value!r} "
-                                     f"from the {before.tag} before it")
+                wrong = handover(policy.setups, (before.tag, before.attrib), (element.tag, element.attrib))
+                if wrong:
+                    found.append(wrong)
             if parent.tag not in policy.scopes or before is None or len(before) or len(element) \
                     or before.tag != element.tag:
                 continue

@@ -470,8 +470,9 @@ def record_palette(record: dict) -> Palette:
 def check_records(records: Iterable[dict]) -> list[str]:
     """Problems of written records (empty: none): each must validate against its own action list,
     no number on a port with a unit may differ from what its description states (V122): a model
-    trained on "below 30%" next to ``min_battery="0.2"`` would learn to invent numbers, and no
-    Stack may differ from the stacking it states (V123)."""
+    trained on "below 30%" next to ``min_battery="0.2"`` would learn to invent numbers, no
+    Stack may differ from the stacking it states (V123), and no step may be out of step with its
+    set-up (G209: a second Pick while the first cube is held)."""
     from ..generators.prompt import parse_alpaca_input
 
     problems = []
@@ -479,7 +480,7 @@ def check_records(records: Iterable[dict]) -> list[str]:
         description, names = parse_alpaca_input(record["input"])
         report = validate_text(record["output"], record_palette(record),
                                options=ValidationOptions(actions=frozenset(names), description=description))
-        wrong = report.errors + [d for d in report.warnings if d.code in ("V122", "V123")]
+        wrong = report.errors + [d for d in report.warnings if d.code in ("V122", "V123", "G209")]
         if wrong:
             problems.append(f"{record['id']}: " + "; ".join(f"{d.code} {d.message}" for d in wrong))
     return problems

@@ -17,7 +17,11 @@ These run after the BT.CPP-equivalent checks pass:
 * G208 a ``{key}`` is written earlier in tick order, but not on every path that reaches the
   read (:mod:`toolkit.verify.flow`: a Fallback's later child runs when an earlier one failed,
   perhaps before it wrote): an error where G207 would be (the read can fail at run time), a
-  warning otherwise (the key may also come from outside).
+  warning otherwise (the key may also come from outside);
+* G209 (warning) two leaves one right after the other in a sequence that the palette's set-up
+  pairs (``after``) say cannot follow each other (:mod:`toolkit.handover`): a second ``Pick``
+  while the first cube is held, a ``Stack`` right after a ``Place`` with nothing picked in
+  between, a ``Place`` of another cube than the ``Pick`` before it.
 
 The call graph between trees is a networkx graph (cycles are the validator's
 V108); data flow follows BT.CPP's pre-order tick order inside each tree.
@@ -29,6 +33,7 @@ import re
 from typing import Iterable
 
 from ..errors import Diagnostic, error, warning
+from ..handover import handover, setups_of
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
@@ -110,6 +115,7 @@ def guaranteed_keys(root: Node, palette: Palette, models: dict, entry: frozenset
 def check_document(doc: Document, palette: Palette, models: dict, options, main_tree: str | None) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     source = doc.source
+    setups = setups_of([*models.values(), *palette.nodes.values()])
     provided: dict[str, set[str] | None] = {}
     for tree in doc.trees:
         for node, _ in tree.walk():
@@ -167,10 +173,27 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
                         out.append(error("G202", f"output port {model.name}.{attr} is bound to the literal {value!r}",
                                          file=source, line=node.line, path=path))
             out.extend(_unreachable(node, path, source))
+            if setups:
+                out.extend(_out_of_step(node, path, source, setups))
         if count > options.max_nodes:
             out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
                              file=source, line=tree.line))
     return out
+
+
+def _out_of_step(node: Node, path: str, source: str | None, setups) -> Iterable[Diagnostic]:
+    """G209 for each leaf of a sequence that cannot follow the leaf right before it (:func:`handover`)."""
+    if node.type_id not in _SEQUENCES:
+        return ()
+    found = []
+    for before, child in zip(node.children, node.children[1:]):
+        if before.children or child.children or before.type_id is None or child.type_id is None:
+            continue
+        wrong = handover(setups, (before.type_id, before.port_attributes()), (child.type_id, child.port_attributes()))
+        if wrong:
+            found.append(warning("G209", f"{wrong} (the palette's set-up pairs)", file=source, line=child.line,
+                                 path=path))
+    return found
 
 
 def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnostic]:

@@ -1,0 +1,72 @@
+"""What one step hands the next: the palette's set-up pairs (``after``) read as a one-handed robot.
+
+A palette says ``Place`` and ``Stack`` come after a ``Pick`` of the same ``object`` (their
+``after: {Pick: [object]}``). Read as what the gripper holds, that pair says more about two steps
+written one right after the other in a sequence:
+
+* a set-up whose shared ports a later step takes (``Pick``: it *holds* something) does not come
+  right after another of its name: the first cube is still in the gripper (:func:`holds`);
+* a step that takes what its set-up holds (``Place``, ``Stack``: :func:`takes`) does not come
+  right after another that took it: nothing is held any more;
+* right after its set-up, a step takes the set-up's value in each shared port (``Place
+  object="red_small"`` after ``Pick object="red_small"``).
+
+A set-up that shares no port (``GoToDock`` before ``Charge``, ``MoveTo`` before ``OpenDoor``)
+holds nothing, so waypoints may follow one another. Only literal values are compared; a
+``{key}`` pointer may name anything. The decoder's repeat guard refuses these pairs while it
+writes (:mod:`toolkit.model.repeats`) and the validator warns about them in any tree (G209,
+:mod:`toolkit.verify.graph`); both read them here.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+#: step name -> its set-up step -> the ports they share (a palette's ``after`` for each node that has one)
+Setups = Mapping[str, Mapping[str, tuple]]
+
+
+def setups_of(nodes) -> dict[str, dict]:
+    """The set-up pairs of ``nodes`` (palette node models, or anything with ``name`` and ``after``)."""
+    return {node.name: dict(node.after) for node in nodes if getattr(node, "after", None)}
+
+
+def holds(setups: Setups, name: str) -> bool:
+    """Does a step ``name`` leave something a later step takes: is it the set-up of some step with
+    a shared port?"""
+    return any(shared for pairs in setups.values() for step, shared in pairs.items() if step == name)
+
+
+def takes(setups: Setups, name: str) -> frozenset:
+    """The set-ups whose held value a step ``name`` takes (``Place``: ``{"Pick"}``); after it nothing
+    of theirs is held."""
+    return frozenset(step for step, shared in setups.get(name, {}).items() if shared)
+
+
+def follows(setups: Setups, before: str, name: str) -> str | None:
+    """Why a step ``name`` cannot come right after a step ``before`` in a sequence whatever their
+    ports say, or None."""
+    if name == before and holds(setups, name):
+        return "while what that one took is still held"
+    if takes(setups, name) & takes(setups, before):
+        return "which left nothing held"
+    return None
+
+
+def _literal(value) -> bool:
+    return bool(value) and not str(value).startswith("{")
+
+
+def handover(setups: Setups, before: tuple[str, Mapping], step: tuple[str, Mapping]) -> str | None:
+    """What is wrong with ``step`` (name, attributes) written right after ``before`` in a sequence,
+    as a sentence, or None."""
+    (before_name, before_attributes), (name, attributes) = before, step
+    said = f"{name} {dict(attributes)}"
+    reason = follows(setups, before_name, name)
+    if reason:
+        return f"{said} comes right after {before_name} {dict(before_attributes)}, {reason}"
+    for port in setups.get(name, {}).get(before_name, ()):
+        held, taken = before_attributes.get(port), attributes.get(port)
+        if _literal(held) and _literal(taken) and held != taken:
+            return f"{said} does not take {port}={held!r} from the {before_name} before it"
+    return None
