@@ -77,18 +77,25 @@ def test_a_memorised_tree_is_drafted_as_it_goes_on(sequence, cut, size):
 
 
 def test_corpus_drafts_are_built_once_and_cached(tmp_path, monkeypatch):
+    """The tokenizer comes from the shared model cache before ``BTGEN_CACHE`` moves the drafts'
+    cache into ``tmp_path`` (moved first, the test converted the whole model again: 57 s). A
+    partial file another process is writing (its name carries that process's id) is left alone."""
     import json
 
     from transformers import AutoTokenizer
 
     from toolkit.model.cache import ensure_embedded
 
+    tokenizer = AutoTokenizer.from_pretrained(str(ensure_embedded()))
     monkeypatch.setenv("BTGEN_CACHE", str(tmp_path / "cache"))
     tree = '<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n    <MoveTo location="dock"/>\n  </BehaviorTree>\n</root>'
     corpus = tmp_path / "train.jsonl"
     corpus.write_text("".join(json.dumps({"instruction": "i", "input": "x", "output": tree}) + "\n" for _ in range(2)))
-    tokenizer = AutoTokenizer.from_pretrained(str(ensure_embedded()))
+    (tmp_path / "cache" / "drafts").mkdir(parents=True)
+    other = tmp_path / "cache" / "drafts" / "partial-of-another-process.1.tmp"
+    other.write_text("{")
     drafts = drafts_for_corpus(corpus, tokenizer)
+    assert other.read_text() == "{"
     ids = tokenizer(tree, add_special_tokens=False)["input_ids"]
     assert drafts.continue_(ids[:4], 3) == ids[4:7]
     cached = list((tmp_path / "cache" / "drafts").glob("*.json"))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -136,7 +137,8 @@ def drafts_for_corpus(corpus: Path, tokenizer) -> NgramDrafts | None:
     trees = [record["output"] for record in read_jsonl(corpus)]
     drafts = NgramDrafts.from_sequences(tokenizer(trees, add_special_tokens=False)["input_ids"])
     path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_suffix(".tmp")
+    # a name of this process's own: the suite's workers (pytest -n) may build the same table at once
+    partial = path.with_name(f"{path.stem}.{os.getpid()}.tmp")
     partial.write_text(drafts.to_json(), encoding="utf-8")
     partial.replace(path)
     return drafts
