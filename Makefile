@@ -41,8 +41,12 @@ sysdeps:
 export MUJOCO_GL := osmesa
 export PYOPENGL_PLATFORM := osmesa
 
+# The suite runs on TEST_JOBS workers (pytest-xdist), each torch on one thread: the model tests
+# are memory-bound on a CPU, and the rest is single-threaded Python, so two workers on two cores
+# about halve the wall time (1,474 tests in 10:19 on an AVX2-only EPYC, where serial runs took 19 to 23 minutes).
+TEST_JOBS ?= 2
 test: $(STAMP) sysdeps
-	$(BIN)/python -m pytest -q
+	OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(TEST_JOBS)
 
 # The main job: certify a generator on the benchmark tasks; by default the embedded model with the
 # shipped adapter (GENERATOR=reference, retrieval, command:..., openai:MODEL for others). Each of
