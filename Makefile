@@ -43,7 +43,7 @@ export PYOPENGL_PLATFORM := osmesa
 
 # The suite runs on TEST_JOBS workers (pytest-xdist), each torch on one thread: the model tests
 # are memory-bound on a CPU, and the rest is single-threaded Python, so two workers on two cores
-# about halve the wall time (1,474 tests in 10:19 on an AVX2-only EPYC, where serial runs took 19 to 23 minutes).
+# about halve the wall time (1,474 tests in 6:24 to 10:19 on an AVX2-only EPYC, where serial runs took 19 to 23 minutes).
 TEST_JOBS ?= 2
 test: $(STAMP) sysdeps
 	OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(TEST_JOBS)

@@ -103,17 +103,17 @@ def test_in_a_repair_a_fallback_may_not_say_its_previous_child_again():
     assert refused(blocked, repair) == {"hall_west"}
     tree = HEAD + '<Fallback><OpenDoor door="door_a"/><OpenDoor door="door_a"/></Fallback></BehaviorTree></root>'
     assert find_repeats(tree, new) == []
-    assert find_repeats(tree, repair) == ["OpenDoor {'door': 'door_a'} repeats its previous sibling"]
+    assert find_repeats(tree, repair) == ['<OpenDoor door="door_a"/> repeats its previous sibling']
     docks = HEAD + "<Sequence><GoToDock/><GoToDock/></Sequence></BehaviorTree></root>"
     assert find_repeats(docks, new) == []
-    assert find_repeats(docks, repair) == ["GoToDock {} repeats its previous sibling"]
+    assert find_repeats(docks, repair) == ["<GoToDock/> repeats its previous sibling"]
 
 
 def test_find_repeats_names_what_the_guard_refuses():
     tree = HEAD + ('<Sequence><MoveTo location="dock"/><MoveTo location="dock"/><Stack object="red_small" '
                    'on="red_small"/><Wait wait_duration="1"/><Wait wait_duration="1"/></Sequence>'
                    '</BehaviorTree></root>')
-    assert find_repeats(tree, VALUES) == ["MoveTo {'location': 'dock'} repeats its previous sibling",
+    assert find_repeats(tree, VALUES) == ['<MoveTo location="dock"/> repeats its previous sibling',
                                           "Stack names red_small twice (on)"]
     retry = HEAD + '<Fallback><MoveTo location="dock"/><MoveTo location="dock"/></Fallback></BehaviorTree></root>'
     assert find_repeats(retry, VALUES) == []
@@ -250,7 +250,7 @@ def test_a_step_that_cannot_take_the_held_value_is_refused_at_its_tag():
     assert policy.fits(HEAD + '<Sequence><Pick object="red_small"/>', "Stack")
     doc = HEAD + '<Sequence><Pick object="red_small"/><Place object="green_medium" target="bin_red"/></Sequence>'
     assert find_repeats(doc + "</BehaviorTree></root>", policy) == [
-        "Place {'object': 'green_medium', 'target': 'bin_red'} does not take object='red_small' from the Pick before it"]
+        '<Place object="green_medium" target="bin_red"/> does not take object="red_small" from the Pick before it']
 
 
 def test_a_step_that_holds_something_does_not_follow_itself_in_a_sequence():
@@ -282,7 +282,7 @@ def test_a_step_that_holds_something_does_not_follow_itself_in_a_sequence():
     assert not doors.holds("MoveTo") and doors.fits(HEAD + '<Sequence><MoveTo location="a"/>', "MoveTo")
     doc = HEAD + '<Sequence><Pick object="yellow_large"/><Pick object="green_medium"/></Sequence></BehaviorTree></root>'
     assert find_repeats(doc, policy) == [
-        "Pick {'object': 'green_medium'} comes right after Pick {'object': 'yellow_large'}, "
+        '<Pick object="green_medium"/> comes right after <Pick object="yellow_large"/>, '
         "while what that one took is still held"]
 
 
@@ -309,5 +309,5 @@ def test_a_step_that_takes_the_held_value_does_not_follow_one_that_took_it():
     doc = HEAD + ('<Sequence><Pick object="green_medium"/><Place object="green_medium" target="bin_red"/>'
                   '<Stack object="red_small" on="green_medium"/></Sequence></BehaviorTree></root>')
     assert find_repeats(doc, policy) == [
-        "Stack {'object': 'red_small', 'on': 'green_medium'} comes right after "
-        "Place {'object': 'green_medium', 'target': 'bin_red'}, which left nothing held"]
+        '<Stack object="red_small" on="green_medium"/> comes right after '
+        '<Place object="green_medium" target="bin_red"/>, which left nothing held']

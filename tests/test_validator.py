@@ -342,15 +342,17 @@ def test_a_step_out_of_step_with_its_set_up_is_a_warning():
 
     [message] = g209('<Pick object="yellow_large"/>\n<Pick object="green_medium"/>\n'
                      '<Stack object="green_medium" on="yellow_large"/>')
-    assert message.startswith("Pick {'object': 'green_medium'} comes right after Pick {'object': 'yellow_large'}")
+    assert message.startswith('<Pick object="green_medium"/> comes right after <Pick object="yellow_large"/>')
     [message] = g209('<Pick object="green_medium"/>\n<Place object="green_medium" target="zone_b"/>\n'
                      '<Stack object="red_small" on="green_medium"/>')
     assert "which left nothing held" in message
     [message] = g209('<Pick object="red_small"/>\n<Place object="green_medium" target="zone_b"/>')
-    assert "does not take object='red_small' from the Pick before it" in message
+    assert 'does not take object="red_small" from the Pick before it' in message
     report = validate_text(tree('<Sequence>\n<Pick object="red_small"/>\n<Pick object="green_medium"/>\n</Sequence>'),
                            palette)
     assert report.valid and "G209" in report.codes()   # a warning: the tree still runs
+    [found] = [d for d in report.warnings if d.code == "G209"]
+    assert found.path.endswith("/Sequence/Pick") and found.line == 5   # the second Pick's line
     assert g209('<Pick object="red_small"/>\n<Place object="red_small" target="zone_b"/>\n'
                 '<Pick object="green_medium"/>\n<Stack object="green_medium" on="red_small"/>') == []
     assert g209('<Pick object="{cube}"/>\n<Place object="red_small" target="zone_b"/>') == []

@@ -53,6 +53,12 @@ def follows(setups: Setups, before: str, name: str) -> str | None:
     return None
 
 
+def leaf_text(name: str, attributes: Mapping) -> str:
+    """A leaf as a tree writes it (``<Pick object="red_small"/>``), for messages a user reads."""
+    ports = "".join(f' {port}="{value}"' for port, value in dict(attributes).items())
+    return f"<{name}{ports}/>"
+
+
 def _literal(value) -> bool:
     return bool(value) and not str(value).startswith("{")
 
@@ -61,12 +67,12 @@ def handover(setups: Setups, before: tuple[str, Mapping], step: tuple[str, Mappi
     """What is wrong with ``step`` (name, attributes) written right after ``before`` in a sequence,
     as a sentence, or None."""
     (before_name, before_attributes), (name, attributes) = before, step
-    said = f"{name} {dict(attributes)}"
+    said = leaf_text(name, attributes)
     reason = follows(setups, before_name, name)
     if reason:
-        return f"{said} comes right after {before_name} {dict(before_attributes)}, {reason}"
+        return f"{said} comes right after {leaf_text(before_name, before_attributes)}, {reason}"
     for port in setups.get(name, {}).get(before_name, ()):
         held, taken = before_attributes.get(port), attributes.get(port)
         if _literal(held) and _literal(taken) and held != taken:
-            return f"{said} does not take {port}={held!r} from the {before_name} before it"
+            return f'{said} does not take {port}="{held}" from the {before_name} before it'
     return None

@@ -50,7 +50,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..handover import follows, handover, holds, takes
+from ..handover import follows, handover, holds, leaf_text, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
@@ -331,5 +331,5 @@ def find_repeats(text: str, values) -> list[str]:
             same = list(before.attrib.items()) == list(element.attrib.items())
             if (same and last and last[0][1] in ports.get(last[0][0], ())) \
                     or _is_copy(policy.fixed, element.tag, list(before.attrib.items())):
-                found.append(f"{element.tag} {dict(element.attrib)} repeats its previous sibling")
+                found.append(f"{leaf_text(element.tag, element.attrib)} repeats its previous sibling")
     return found

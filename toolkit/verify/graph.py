@@ -192,7 +192,7 @@ def _out_of_step(node: Node, path: str, source: str | None, setups) -> Iterable[
         wrong = handover(setups, (before.type_id, before.port_attributes()), (child.type_id, child.port_attributes()))
         if wrong:
             found.append(warning("G209", f"{wrong} (the palette's set-up pairs)", file=source, line=child.line,
-                                 path=path))
+                                 path=f"{path}/{child.label}"))
     return found
 
 
