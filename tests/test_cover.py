@@ -8,8 +8,8 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from toolkit.generators.base import ActionSpec
-from toolkit.model.cover import CoverGuard, required_leaves, top_name, unused, wrapped_prefix
+from toolkit.generators.base import ActionSpec, PortSpec
+from toolkit.model.cover import CoverGuard, openable, required_leaves, top_name, unused, wrapped_prefix
 from toolkit.tree.xmlsafe import parse_xml
 
 HEAD = '<root BTCPP_format="4">\n  <BehaviorTree ID="MainTree">\n'
@@ -17,7 +17,8 @@ TAIL = "  </BehaviorTree>\n</root>"
 
 #: a toy vocabulary: closing and opening tokens with and without indentation, names, whitespace
 TOKENS = ["\n", "      ", " </", "</", "\n    </", "<", " <", "<Pick", "<Open", "<OpenGripper", "<Move",
-          "/", "/>", "Open", "Gripper", "Door", "Pick", "Sequence", "ArmTo", "<Fallback", "\n      <Open", '"']
+          "/", "/>", "Open", "Gripper", "Door", "Pick", "Sequence", "ArmTo", "<Fallback", "\n      <Open", '"',
+          "<Stack", "<Place"]
 
 
 def guard():
@@ -58,6 +59,39 @@ def test_a_close_of_the_top_sequence_is_redirected_to_a_missing_action():
     assert CoverGuard.instead(found, scores) == (TOKENS.index("<OpenGripper"), "")
     # nothing the grammar allows: no redirect
     assert CoverGuard.instead(found, torch.full((len(TOKENS),), float("-inf"))) is None
+
+
+def test_a_step_the_repeat_guard_refuses_there_gets_its_set_up_first():
+    """A Stack still missing right after a Place (nothing held: the one-handed reading of the
+    palette's set-up pairs) is not opened there; its Pick is, and the Stack comes at the next close
+    (manip-medium-04 zero-shot, session 25, stacked a cube it had just placed)."""
+    from toolkit.model.repeats import repeat_policy
+
+    cubes = ["red_small", "green_medium"]
+    actions = [ActionSpec("Pick", ports=[PortSpec("object", type="object", required=True, values=cubes)]),
+               ActionSpec("Place", ports=[PortSpec("object", type="object", required=True, values=cubes),
+                                          PortSpec("target", type="place", required=True, values=["bin_red"])]),
+               ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=cubes),
+                                          PortSpec("on", type="object", required=True, values=["red_large"])])]
+    policy = repeat_policy(actions, setups={"Place": {"Pick": ("object",)}, "Stack": {"Pick": ("object",)}})
+    required = ["Pick", "Place", "Stack"]
+    placed = HEAD + '    <Sequence>\n      <Pick object="red_small"/>\n      <Place object="red_small" target="bin_red"/>\n'
+    found = guard().redirect(placed, required, policy)
+    assert found.missing == ("Pick",) and {i for i, _ in found.openers} == ids("<", " <", "<Pick")
+    assert guard().redirect(placed, required).missing == ("Stack",)          # without the policy, as before
+    picked = placed + '      <Pick object="green_medium"/>\n'
+    assert guard().redirect(picked, required, policy).missing == ("Stack",)
+    # a sequence that ran a Place last hands on nothing held either
+    nested = HEAD + ('    <Sequence>\n      <Sequence>\n        <Pick object="red_small"/>\n'
+                     '        <Place object="red_small" target="bin_red"/>\n      </Sequence>\n')
+    assert openable(nested, ["Stack"], policy) == ("Pick",)
+    # where the set-up cannot follow either (a Pick right after a Pick of a cube no Stack takes), the missing ones
+    only_green = ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=["green_medium"]),
+                                            PortSpec("on", type="object", required=True, values=["red_large"])])
+    stuck = HEAD + '    <Sequence>\n      <Pick object="red_small"/>\n'
+    strict = repeat_policy([actions[0], only_green], setups={"Stack": {"Pick": ("object",)}})
+    assert not strict.fits(stuck, "Stack") and not strict.fits(stuck, "Pick")
+    assert openable(stuck, ["Stack"], strict) == ("Stack",)
 
 
 def test_after_a_bare_angle_bracket_the_slash_is_the_close():

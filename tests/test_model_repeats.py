@@ -72,6 +72,26 @@ def test_previous_sibling_is_the_last_leaf_closed_in_the_open_element():
     assert previous_sibling(HEAD + "<Sequence>") is None
 
 
+def test_under_a_sequence_a_sequence_sibling_stands_for_the_leaf_it_ran_last():
+    """A sequence that succeeded ran its last leaf last, however deep; a Fallback's last leaf may not
+    have run, and under a Fallback the closed sequence is only an alternative."""
+    inner = '<Sequence><Pick object="red_small"/><Place object="red_small" target="bin_red"/></Sequence>'
+    assert previous_sibling(HEAD + f"<Sequence>{inner}") == \
+        ("Sequence", "Place", [("object", "red_small"), ("target", "bin_red")])
+    assert previous_sibling(HEAD + '<Sequence><Sequence><ReactiveSequence><A x="1"/></ReactiveSequence></Sequence>') \
+        == ("Sequence", "A", [("x", "1")])
+    assert previous_sibling(HEAD + f"<Fallback>{inner}") is None
+    assert previous_sibling(HEAD + '<Sequence><Sequence><Fallback><C/></Fallback></Sequence>') is None
+    policy = repeat_policy(HELD_ACTIONS, setups=SETUPS)
+    stacked = HEAD + f'<Sequence>{inner}<Stack object="red_small" on="red_large"/></Sequence></BehaviorTree></root>'
+    assert any("which left nothing held" in line for line in find_repeats(stacked, policy))
+    picked = HEAD + ('<Sequence><Sequence><Pick object="red_small"/></Sequence>'
+                     '<Place object="green_medium" target="bin_red"/></Sequence></BehaviorTree></root>')
+    assert any('does not take object="red_small"' in line for line in find_repeats(picked, policy))
+    assert refused(HEAD + '<Sequence><Sequence><Pick object="red_small"/></Sequence><Place object="', policy) \
+        == {"red_large", "green_medium"}
+
+
 #: a world with one door, and a dock the robot goes to without a port
 DOOR_ACTIONS = ACTIONS + [ActionSpec("GoToDock"), ActionSpec("OpenDoor", ports=[
     PortSpec("door", type="door", required=True, values=["door_a"])])]

@@ -363,6 +363,32 @@ def test_a_step_out_of_step_with_its_set_up_is_a_warning():
     assert "G209" not in validate_text(waypoints, find_palette("mobile_base")).codes()
 
 
+def test_a_sequence_before_a_step_hands_on_what_it_ran_last():
+    """G209 sees through a sequence sibling: when it succeeded, its last leaf ran last (manip-medium-04
+    zero-shot, session 25: a Stack after a nested Pick-and-Place of another cube). A Fallback's or a
+    decorator's last step depends on how it went, so it draws nothing."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("tabletop_manipulator")
+
+    def g209(body: str) -> list[str]:
+        return [d.message for d in validate_text(tree(f"<Sequence>\n{body}\n</Sequence>"), palette).warnings
+                if d.code == "G209"]
+
+    pick_place = '<Sequence>\n<Pick object="yellow_large"/>\n<Place object="yellow_large" target="zone_b"/>\n</Sequence>'
+    [message] = g209(f'{pick_place}\n<Stack object="green_medium" on="yellow_large"/>')
+    assert message.startswith('<Stack object="green_medium" on="yellow_large"/> comes right after '
+                              '<Place object="yellow_large" target="zone_b"/>')
+    deeper = '<Sequence>\n<Sequence>\n<Pick object="red_small"/>\n</Sequence>\n</Sequence>'
+    [message] = g209(f'{deeper}\n<Place object="green_medium" target="zone_b"/>')
+    assert 'does not take object="red_small"' in message
+    assert g209(f'{deeper}\n<Place object="red_small" target="zone_b"/>') == []
+    for wrapper in ("Fallback", "RetryUntilSuccessful"):
+        attrs = ' num_attempts="2"' if wrapper.startswith("Retry") else ""
+        body = f'<{wrapper}{attrs}>\n<Place object="red_small" target="bin_red"/>\n</{wrapper}>'
+        assert g209(f'{body}\n<Stack object="green_medium" on="yellow_large"/>') == []
+
+
 def test_validate_reads_the_task_words_with_description(tmp_path, capsys):
     path = tmp_path / "wait.xml"
     path.write_text(tree('<Wait wait_duration="5000"/>'))

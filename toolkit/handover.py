@@ -20,7 +20,7 @@ writes (:mod:`toolkit.model.repeats`) and the validator warns about them in any 
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import Callable, Collection, Mapping
 
 #: step name -> its set-up step -> the ports they share (a palette's ``after`` for each node that has one)
 Setups = Mapping[str, Mapping[str, tuple]]
@@ -51,6 +51,18 @@ def follows(setups: Setups, before: str, name: str) -> str | None:
     if takes(setups, name) & takes(setups, before):
         return "which left nothing held"
     return None
+
+
+def ran_last(node, tag_of: Callable, children_of: Callable, sequences: Collection[str]):
+    """The leaf that ran last when ``node`` succeeded: ``node`` itself when it is a leaf, the leaf a
+    sequence's last child ran last (a sequence succeeds only when every child has), else None (a
+    Fallback's or a decorator's last step depends on how it went). ``tag_of`` and ``children_of``
+    read the tree at hand (the validator's nodes, an XML element)."""
+    while children_of(node):
+        if tag_of(node) not in sequences:
+            return None
+        node = children_of(node)[-1]
+    return node
 
 
 def leaf_text(name: str, attributes: Mapping) -> str:

@@ -60,10 +60,27 @@ def unused(text: str, names: Sequence[str]) -> list[str]:
     return [name for name in names if not re.search(r"<" + re.escape(name) + r"[\s/>]", text)]
 
 
+def openable(text: str, missing: Sequence[str], policy=None) -> tuple[str, ...]:
+    """The leaves the guard opens after ``text`` for the ``missing`` ones: those the repeat guard's
+    ``policy`` lets follow the previous sibling (:meth:`~toolkit.model.repeats.RepeatPolicy.fits`);
+    where it lets none, the set-up steps they take from (:func:`toolkit.handover.takes`) that may
+    follow it, so a ``Stack`` still missing after a ``Place`` (nothing held) gets its ``Pick``
+    first and follows it at the next close; where neither fits, the missing ones, as without a
+    policy."""
+    if policy is None:
+        return tuple(missing)
+    fitting = tuple(name for name in missing if policy.fits(text, name))
+    if fitting:
+        return fitting
+    setups = dict.fromkeys(step for name in missing for step in sorted(policy.takes(name)) if policy.fits(text, step))
+    return tuple(setups) or tuple(missing)
+
+
 @dataclass(frozen=True)
 class Redirect:
     """Where the top sequence stands with actions still unused: the tokens that would close it now,
-    and the tokens that open one of the ``missing`` actions instead, each with the tag text it writes."""
+    and the tokens that open one of the ``missing`` actions instead (or, where the repeat guard lets
+    none follow, a set-up step of one: :func:`openable`), each with the tag text it writes."""
 
     closing: frozenset
     openers: tuple
@@ -87,10 +104,11 @@ class CoverGuard:
         #: every token that can close an element somewhere: the guard looks closer only after one
         self.closers = self.closing | self.slash
 
-    def redirect(self, text: str, required: Sequence[str]) -> Redirect | None:
+    def redirect(self, text: str, required: Sequence[str], policy=None) -> Redirect | None:
         """None, or the :class:`Redirect` for the token after ``text`` when ``text`` stands between
         the children of the top sequence (or right after a ``<`` there) and one of ``required`` has no
-        element yet."""
+        element yet. With ``policy`` (the repeat guard's), the leaves it opens are those
+        :func:`openable` there."""
         if not required:
             return None
         bare = text.endswith("<")
@@ -105,8 +123,9 @@ class CoverGuard:
         if not missing:
             return None
         closing, candidates = (self.slash, self.named) if bare else (self.closing, self.opening)
-        openers = tuple((i, so_far) for i, so_far in candidates if any(leads_to(so_far, n) for n in missing))
-        return Redirect(closing, openers, missing) if openers else None
+        opened = openable(body, missing, policy)
+        openers = tuple((i, so_far) for i, so_far in candidates if any(leads_to(so_far, n) for n in opened))
+        return Redirect(closing, openers, opened) if openers else None
 
     @staticmethod
     def instead(redirect: Redirect, scores) -> tuple[int, str] | None:

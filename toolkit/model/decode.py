@@ -308,7 +308,7 @@ class Decoder:
                     chosen = torch.argmax(logits, dim=-1).tolist()
                 covering = [None] * k   # the rest of a missing leaf's tag, for a row the cover guard redirected
                 for i in range(k if require else 0):
-                    redirect = self._redirect(rows[i], chosen[i], require) \
+                    redirect = self._redirect(rows[i], chosen[i], require, policy) \
                         if not done[i] and len(rows[i]) < limit else None
                     found = self.cover_guard.instead(redirect, logits[i]) if redirect is not None else None
                     if found is not None:
@@ -557,13 +557,14 @@ class Decoder:
         if ids:
             logits[i, ids] += weight
 
-    def _redirect(self, row: list[int], token: int, require: Sequence[str]):
+    def _redirect(self, row: list[int], token: int, require: Sequence[str], policy=None):
         """The cover guard's :class:`~toolkit.model.cover.Redirect` when ``token`` after ``row`` would
         close the top sequence while one of ``require`` is unused, else None (the text is decoded
-        only for a token that can close something)."""
+        only for a token that can close something). ``policy``, the repeat guard's, chooses what it
+        opens, not whether it redirects, so a draft can be checked without it."""
         if not require or token not in self.cover_guard.closers:
             return None
-        redirect = self.cover_guard.redirect(self._text(row), require)
+        redirect = self.cover_guard.redirect(self._text(row), require, policy)
         return redirect if redirect is not None and token in redirect.closing else None
 
     def _accepted(self, text: str, matcher, strict: bool = False) -> list[int]:

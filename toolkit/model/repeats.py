@@ -50,7 +50,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..handover import follows, handover, holds, leaf_text, takes
+from ..handover import follows, handover, holds, leaf_text, ran_last, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
@@ -172,7 +172,10 @@ def _is_copy(fixed: dict, name: str, attributes: list[tuple[str, str]]) -> bool:
 
 def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None:
     """``(parent, name, attributes)`` of the last element closed in the innermost element still open
-    at the end of ``text`` (an unfinished document ending between elements), when that is a leaf."""
+    at the end of ``text`` (an unfinished document ending between elements), when that is a leaf.
+    Under a sequence, a closed sequence whose last step is a leaf stands for that leaf: when it
+    succeeds, that leaf ran last (``<Sequence><Pick .../><Place .../></Sequence>`` then ``<Stack``
+    is a ``Stack`` right after a ``Place``)."""
     # a frame per open element: [name, the last child closed in it: (name, attributes, leaf?) or None]
     frames: list[list] = [["", None]]
     for tag in ANY_TAG.finditer(text):
@@ -180,7 +183,8 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
         if closing:
             if len(frames) > 1:
                 done = frames.pop()
-                frames[-1][1] = (done[0], "", False)
+                ends = done[1] if done[0] in SEQUENCES and done[1] is not None and done[1][2] else None
+                frames[-1][1] = ends if ends is not None and frames[-1][0] in SEQUENCES else (done[0], "", False)
             continue
         if empty:
             frames[-1][1] = (name, attributes, True)
@@ -302,6 +306,11 @@ def _leads_to_name(written: str, name: str) -> bool:
     return name.startswith(written) if end == len(written) else written[:end] == name
 
 
+def _elements(parent) -> list:
+    """An XML element's child elements (not its comments)."""
+    return [child for child in parent if isinstance(child.tag, str)]
+
+
 def find_repeats(text: str, values) -> list[str]:
     """What the guard refuses, found in a finished document ``text``: one line per leaf that repeats
     its previous sibling under a parent of the policy's scopes (its last attribute a world value,
@@ -313,14 +322,17 @@ def find_repeats(text: str, values) -> list[str]:
     policy = _policy(values)
     found = []
     for parent in parse_xml(text).iter():
-        children = [child for child in parent if isinstance(child.tag, str)]
-        for before, element in zip([None] + children, children):
+        children = _elements(parent)
+        for previous, element in zip([None] + children, children):
+            # under a sequence, a sequence sibling stands for the leaf it ran last (previous_sibling)
+            through = previous is not None and parent.tag in SEQUENCES
+            before = ran_last(previous, lambda e: e.tag, _elements, SEQUENCES) if through else previous
             ports = policy.values.get(element.tag, {})
             named = [(k, v) for k, v in element.attrib.items() if k != "name" and v in ports.get(k, ())]
             for i, (port, value) in enumerate(named):
                 if any(v == value for _, v in named[:i]):
                     found.append(f"{element.tag} names {value} twice ({port})")
-            if before is not None and not len(before) and parent.tag in SEQUENCES:
+            if before is not None and not len(before) and through:
                 wrong = handover(policy.setups, (before.tag, before.attrib), (element.tag, element.attrib))
                 if wrong:
                     found.append(wrong)

@@ -33,7 +33,7 @@ import re
 from typing import Iterable
 
 from ..errors import Diagnostic, error, warning
-from ..handover import handover, setups_of
+from ..handover import handover, ran_last, setups_of
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
@@ -182,12 +182,14 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
 
 
 def _out_of_step(node: Node, path: str, source: str | None, setups) -> Iterable[Diagnostic]:
-    """G209 for each leaf of a sequence that cannot follow the leaf right before it (:func:`handover`)."""
+    """G209 for each leaf of a sequence that cannot follow the leaf that ran right before it
+    (:func:`handover`; :func:`ran_last` of its previous sibling, which sees through sequences)."""
     if node.type_id not in _SEQUENCES:
         return ()
     found = []
-    for before, child in zip(node.children, node.children[1:]):
-        if before.children or child.children or before.type_id is None or child.type_id is None:
+    for previous, child in zip(node.children, node.children[1:]):
+        before = ran_last(previous, lambda n: n.type_id, lambda n: n.children, _SEQUENCES)
+        if before is None or child.children or before.type_id is None or child.type_id is None:
             continue
         wrong = handover(setups, (before.type_id, before.port_attributes()), (child.type_id, child.port_attributes()))
         if wrong:
