@@ -45,7 +45,8 @@ def test_only_the_previous_sibling_counts_and_only_in_sequences():
     for parent in ("Fallback", "ReactiveFallback", "Parallel"):  # under a fallback a repeat is a retry
         assert refused(HEAD + f'<{parent}><MoveTo location="dock"/><MoveTo location="') == set()
     nested = HEAD + '<Sequence><MoveTo location="dock"/><Sequence><MoveTo location="'
-    assert refused(nested) == set()  # the first child of a new sequence has no previous sibling
+    assert refused(nested) == {"dock"}  # a sequence's first child runs right after what ran before it
+    assert refused(HEAD + '<Fallback><MoveTo location="dock"/><Sequence><MoveTo location="') == set()
     after_control = HEAD + '<Sequence><Fallback><MoveTo location="dock"/><Wait wait_duration="1"/></Fallback>' \
                            '<MoveTo location="'
     assert refused(after_control) == set()
@@ -72,9 +73,10 @@ def test_previous_sibling_is_the_last_leaf_closed_in_the_open_element():
     assert previous_sibling(HEAD + "<Sequence>") is None
 
 
-def test_under_a_sequence_a_sequence_sibling_stands_for_the_leaf_it_ran_last():
-    """A sequence that succeeded ran its last leaf last, however deep; a Fallback's last leaf may not
-    have run, and under a Fallback the closed sequence is only an alternative."""
+def test_under_a_sequence_the_previous_sibling_is_what_ran_right_before():
+    """A sequence that succeeded ran its last leaf last, however deep, and a sequence's first child
+    runs right after what ran before it; a Fallback's last leaf may not have run, and under a
+    Fallback the closed sequence is only an alternative."""
     inner = '<Sequence><Pick object="red_small"/><Place object="red_small" target="bin_red"/></Sequence>'
     assert previous_sibling(HEAD + f"<Sequence>{inner}") == \
         ("Sequence", "Place", [("object", "red_small"), ("target", "bin_red")])
@@ -90,6 +92,14 @@ def test_under_a_sequence_a_sequence_sibling_stands_for_the_leaf_it_ran_last():
     assert any('does not take object="red_small"' in line for line in find_repeats(picked, policy))
     assert refused(HEAD + '<Sequence><Sequence><Pick object="red_small"/></Sequence><Place object="', policy) \
         == {"red_large", "green_medium"}
+    assert previous_sibling(HEAD + '<Sequence><A x="1"/><ReactiveSequence><Sequence>') == ("Sequence", "A", [("x", "1")])
+    assert previous_sibling(HEAD + '<Sequence><A x="1"/><Fallback>') is None
+    assert previous_sibling(HEAD + '<Fallback><A x="1"/><Sequence>') is None
+    assert refused(HEAD + '<Sequence><Pick object="red_small"/><Sequence><Place object="', policy) \
+        == {"red_large", "green_medium"}
+    again = HEAD + ('<Sequence><Pick object="red_small"/><Sequence><Pick object="red_small"/>'
+                    '<Place object="red_small" target="bin_red"/></Sequence></Sequence></BehaviorTree></root>')
+    assert any("still held" in line for line in find_repeats(again, policy))
 
 
 #: a world with one door, and a dock the robot goes to without a port

@@ -363,10 +363,11 @@ def test_a_step_out_of_step_with_its_set_up_is_a_warning():
     assert "G209" not in validate_text(waypoints, find_palette("mobile_base")).codes()
 
 
-def test_a_sequence_before_a_step_hands_on_what_it_ran_last():
-    """G209 sees through a sequence sibling: when it succeeded, its last leaf ran last (manip-medium-04
-    zero-shot, session 25: a Stack after a nested Pick-and-Place of another cube). A Fallback's or a
-    decorator's last step depends on how it went, so it draws nothing."""
+def test_g209_reads_what_ran_right_before_through_sequences():
+    """G209 sees through sequences: a sequence that succeeded ran its last leaf last (manip-medium-04
+    zero-shot, session 25: a Stack after a nested Pick-and-Place), and a sequence's first leaf runs
+    right after what ran before it (manip-hard-05: a Pick, then a sequence that picks again). A
+    Fallback's or a decorator's last step depends on how it went, so it draws nothing."""
     from toolkit.palette import find_palette
 
     palette = find_palette("tabletop_manipulator")
@@ -383,10 +384,15 @@ def test_a_sequence_before_a_step_hands_on_what_it_ran_last():
     [message] = g209(f'{deeper}\n<Place object="green_medium" target="zone_b"/>')
     assert 'does not take object="red_small"' in message
     assert g209(f'{deeper}\n<Place object="red_small" target="zone_b"/>') == []
+    [message] = g209('<Pick object="green_medium"/>\n<ReactiveSequence>\n<Pick object="green_medium"/>\n'
+                     '<Place object="green_medium" target="zone_b"/>\n</ReactiveSequence>')
+    assert "while what that one took is still held" in message
+    assert g209('<Pick object="red_small"/>\n<Sequence>\n<Place object="red_small" target="zone_b"/>\n</Sequence>') == []
     for wrapper in ("Fallback", "RetryUntilSuccessful"):
         attrs = ' num_attempts="2"' if wrapper.startswith("Retry") else ""
         body = f'<{wrapper}{attrs}>\n<Place object="red_small" target="bin_red"/>\n</{wrapper}>'
         assert g209(f'{body}\n<Stack object="green_medium" on="yellow_large"/>') == []
+        assert g209(f'<Pick object="red_small"/>\n<{wrapper}{attrs}>\n<Pick object="green_medium"/>\n</{wrapper}>') == []
 
 
 def test_validate_reads_the_task_words_with_description(tmp_path, capsys):

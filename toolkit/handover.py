@@ -53,16 +53,33 @@ def follows(setups: Setups, before: str, name: str) -> str | None:
     return None
 
 
-def ran_last(node, tag_of: Callable, children_of: Callable, sequences: Collection[str]):
-    """The leaf that ran last when ``node`` succeeded: ``node`` itself when it is a leaf, the leaf a
-    sequence's last child ran last (a sequence succeeds only when every child has), else None (a
-    Fallback's or a decorator's last step depends on how it went). ``tag_of`` and ``children_of``
-    read the tree at hand (the validator's nodes, an XML element)."""
-    while children_of(node):
+def ran_before(root, tag_of: Callable, children_of: Callable, sequences: Collection[str]) -> dict:
+    """``id(leaf) -> (leaf, the leaf that ran right before it)`` for each leaf of ``root`` whose predecessor
+    sequences alone fix: the leaf before it in a sequence, the leaf a sequence before it ran last (a
+    sequence succeeds only when every child has), and, for a sequence's first leaf, the leaf that ran
+    before that sequence. Under a Fallback or a decorator which leaf ran last depends on how things
+    went, so the chain starts again there. ``tag_of`` and ``children_of`` read the tree at hand (the
+    validator's nodes, an XML element); a node without children counts as a leaf. The leaf itself
+    is kept beside its id, so the id stays its own while the map lives (lxml makes a new proxy,
+    perhaps at the same address, for an element nobody holds)."""
+    found: dict = {}
+
+    def walk(node, before):
+        children = children_of(node)
+        if not children:
+            if before is not None:
+                found[id(node)] = (node, before)
+            return node
         if tag_of(node) not in sequences:
+            for child in children:
+                walk(child, None)
             return None
-        node = children_of(node)[-1]
-    return node
+        for child in children:
+            before = walk(child, before)
+        return before
+
+    walk(root, None)
+    return found
 
 
 def leaf_text(name: str, attributes: Mapping) -> str:

@@ -50,7 +50,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..handover import follows, handover, holds, leaf_text, ran_last, takes
+from ..handover import follows, handover, holds, leaf_text, ran_before, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
 
@@ -175,7 +175,9 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
     at the end of ``text`` (an unfinished document ending between elements), when that is a leaf.
     Under a sequence, a closed sequence whose last step is a leaf stands for that leaf: when it
     succeeds, that leaf ran last (``<Sequence><Pick .../><Place .../></Sequence>`` then ``<Stack``
-    is a ``Stack`` right after a ``Place``)."""
+    is a ``Stack`` right after a ``Place``); and the first child of a sequence under a sequence
+    comes right after what ran before that sequence (``<Pick .../><Sequence><Pick``), as
+    :func:`toolkit.handover.ran_before` reads a finished tree."""
     # a frame per open element: [name, the last child closed in it: (name, attributes, leaf?) or None]
     frames: list[list] = [["", None]]
     for tag in ANY_TAG.finditer(text):
@@ -191,6 +193,10 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
         else:
             frames.append([name, None])
     parent, last = frames[-1]
+    depth = len(frames) - 1
+    while last is None and depth > 1 and frames[depth][0] in SEQUENCES and frames[depth - 1][0] in SEQUENCES:
+        depth -= 1   # a sequence's first child runs right after what ran before that sequence
+        last = frames[depth][1]
     if last is None or not last[2]:
         return None
     return parent, last[0], ATTRIBUTE.findall(last[1])
@@ -321,12 +327,14 @@ def find_repeats(text: str, values) -> list[str]:
 
     policy = _policy(values)
     found = []
-    for parent in parse_xml(text).iter():
+    document = parse_xml(text)
+    # under a sequence, the leaf that ran right before, through sequences (previous_sibling)
+    before_of = ran_before(document, lambda e: e.tag, _elements, SEQUENCES)
+    for parent in document.iter():
         children = _elements(parent)
         for previous, element in zip([None] + children, children):
-            # under a sequence, a sequence sibling stands for the leaf it ran last (previous_sibling)
-            through = previous is not None and parent.tag in SEQUENCES
-            before = ran_last(previous, lambda e: e.tag, _elements, SEQUENCES) if through else previous
+            through = parent.tag in SEQUENCES
+            before = before_of.get(id(element), (None, None))[1] if through else previous
             ports = policy.values.get(element.tag, {})
             named = [(k, v) for k, v in element.attrib.items() if k != "name" and v in ports.get(k, ())]
             for i, (port, value) in enumerate(named):

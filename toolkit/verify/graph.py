@@ -33,7 +33,7 @@ import re
 from typing import Iterable
 
 from ..errors import Diagnostic, error, warning
-from ..handover import handover, ran_last, setups_of
+from ..handover import handover, ran_before, setups_of
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
@@ -139,6 +139,9 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
         certain: dict[int, frozenset] = {}
         for top in tree.children:
             certain.update(guaranteed_keys(top, palette, models))
+        before_of = {}
+        for top in tree.children if setups else ():
+            before_of.update(ran_before(top, lambda n: n.type_id, lambda n: n.children, _SEQUENCES))
         count = 0
         for node, path in tree.walk():
             count += 1
@@ -174,28 +177,23 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
                                          file=source, line=node.line, path=path))
             out.extend(_unreachable(node, path, source))
             if setups:
-                out.extend(_out_of_step(node, path, source, setups))
+                out.extend(_out_of_step(node, path, source, setups, before_of))
         if count > options.max_nodes:
             out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
                              file=source, line=tree.line))
     return out
 
 
-def _out_of_step(node: Node, path: str, source: str | None, setups) -> Iterable[Diagnostic]:
-    """G209 for each leaf of a sequence that cannot follow the leaf that ran right before it
-    (:func:`handover`; :func:`ran_last` of its previous sibling, which sees through sequences)."""
-    if node.type_id not in _SEQUENCES:
+def _out_of_step(node: Node, path: str, source: str | None, setups, before_of: dict) -> Iterable[Diagnostic]:
+    """G209 for a leaf that cannot follow the leaf that ran right before it (:func:`handover`;
+    ``before_of`` is :func:`ran_before` of its tree, which reads that through sequences only)."""
+    _, before = before_of.get(id(node), (None, None))
+    if before is None or node.type_id is None or before.type_id is None:
         return ()
-    found = []
-    for previous, child in zip(node.children, node.children[1:]):
-        before = ran_last(previous, lambda n: n.type_id, lambda n: n.children, _SEQUENCES)
-        if before is None or child.children or before.type_id is None or child.type_id is None:
-            continue
-        wrong = handover(setups, (before.type_id, before.port_attributes()), (child.type_id, child.port_attributes()))
-        if wrong:
-            found.append(warning("G209", f"{wrong} (the palette's set-up pairs)", file=source, line=child.line,
-                                 path=f"{path}/{child.label}"))
-    return found
+    wrong = handover(setups, (before.type_id, before.port_attributes()), (node.type_id, node.port_attributes()))
+    if not wrong:
+        return ()
+    return [warning("G209", f"{wrong} (the palette's set-up pairs)", file=source, line=node.line, path=path)]
 
 
 def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnostic]:
