@@ -12,7 +12,9 @@ written one right after the other in a sequence:
   object="red_small"`` after ``Pick object="red_small"``).
 
 A set-up that shares no port (``GoToDock`` before ``Charge``, ``MoveTo`` before ``OpenDoor``)
-holds nothing, so waypoints may follow one another. Only literal values are compared; a
+holds nothing, so waypoints may follow one another. "One right after the other" reads through
+sequences (:func:`ran_before`): a sequence's last leaf ran last, and its first runs right after
+what ran before it. Only literal values are compared; a
 ``{key}`` pointer may name anything. The decoder's repeat guard refuses these pairs while it
 writes (:mod:`toolkit.model.repeats`) and the validator warns about them in any tree (G209,
 :mod:`toolkit.verify.graph`); both read them here.

@@ -10,7 +10,9 @@ that would complete them:
   Sequence the second one re-does what the first has just done. The guard acts on the last
   attribute the previous sibling had, when every attribute before it is the same, and only on
   world values (a port's declared ``values``: locations, objects, poses), so that numbers, text
-  and pointers stay free. In a new tree, a repeat under a Fallback is a retry
+  and pointers stay free. In a sequence, the previous sibling is what ran right before, through
+  sequences (:func:`previous_sibling`): the last leaf of a sequence just closed, and for a
+  sequence's first child the leaf before that sequence. In a new tree, a repeat under a Fallback is a retry
   (``<Fallback><Pick/><Pick/>``) and is left alone, as under the other controls. In a repair
   (:func:`repeat_policy` ``repair``) the guard does more, since the leaf has just failed and a
   repair that only says it again (``<Fallback><OpenDoor/><OpenDoor/>``, the embedded model's

@@ -18,10 +18,11 @@ These run after the BT.CPP-equivalent checks pass:
   read (:mod:`toolkit.verify.flow`: a Fallback's later child runs when an earlier one failed,
   perhaps before it wrote): an error where G207 would be (the read can fail at run time), a
   warning otherwise (the key may also come from outside);
-* G209 (warning) two leaves one right after the other in a sequence that the palette's set-up
-  pairs (``after``) say cannot follow each other (:mod:`toolkit.handover`): a second ``Pick``
-  while the first cube is held, a ``Stack`` right after a ``Place`` with nothing picked in
-  between, a ``Place`` of another cube than the ``Pick`` before it.
+* G209 (warning) two leaves one right after the other, as sequences alone say (the last leaf of a
+  sequence before, the first of a sequence after: :func:`toolkit.handover.ran_before`), that the
+  palette's set-up pairs (``after``) say cannot follow each other (:mod:`toolkit.handover`): a
+  second ``Pick`` while the first cube is held, a ``Stack`` right after a ``Place`` with nothing
+  picked in between, a ``Place`` of another cube than the ``Pick`` before it.
 
 The call graph between trees is a networkx graph (cycles are the validator's
 V108); data flow follows BT.CPP's pre-order tick order inside each tree.
