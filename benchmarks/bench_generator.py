@@ -80,7 +80,13 @@ def main(argv=None) -> int:
     tasks = [t for t in tasks if fnmatch.fnmatch(t.id, args.tasks)]
     if not tasks:
         raise SystemExit(f"bench_generator: --tasks {args.tasks!r} matches no task")
-    generators = {name: BtgenBot2Generator(**options) for name, options in variants}
+    unknown = sorted(set(args.different) - set(names))
+    if unknown:
+        raise SystemExit(f"bench_generator: --different {', '.join(unknown)} names no variant ({', '.join(names)})")
+    try:
+        generators = {name: BtgenBot2Generator(**options) for name, options in variants}
+    except (TypeError, ValueError) as problem:   # an unknown option or a value it does not take
+        raise SystemExit(f"bench_generator: {problem}") from None
     warm = request_for_task(tasks[0], shots=args.shots)
     for generator in generators.values():  # model load, drafts table and grammar caches off the clock
         generator.generate(warm)

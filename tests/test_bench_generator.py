@@ -35,11 +35,16 @@ def test_drafts_change_no_tree(tmp_path, capsys):
                        "--variant", "plain:speculate=0", "--json", str(out)])
     assert code == 0
     table = json.loads(out.read_text())["variants"]
-    assert table["plain"]["trees_differ"] == 0 and table["drafts"]["median_vs_first"] == 1.0
+    assert table["plain"]["trees_differ"] == 0 and table["plain"]["median_vs_first"] > 0
     assert table["drafts"]["tokens_per_s"] > 0
     assert "[1/1] nav-easy-01" in capsys.readouterr().out
 
 
-def test_unknown_task_pattern():
+def test_unknown_task_pattern_option_or_variant():
+    bench = load_bench()
     with pytest.raises(SystemExit, match="matches no task"):
-        load_bench().main(["--tasks", "no-such-task-*"])
+        bench.main(["--tasks", "no-such-task-*"])
+    with pytest.raises(SystemExit, match="unknown btgenbot2 options: warp"):
+        bench.main(["--tasks", "nav-easy-01", "--variant", "x:warp=9"])
+    with pytest.raises(SystemExit, match="names no variant"):
+        bench.main(["--tasks", "nav-easy-01", "--variant", "a:", "--different", "b"])

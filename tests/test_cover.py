@@ -77,21 +77,26 @@ def test_a_step_the_repeat_guard_refuses_there_gets_its_set_up_first():
     required = ["Pick", "Place", "Stack"]
     placed = HEAD + '    <Sequence>\n      <Pick object="red_small"/>\n      <Place object="red_small" target="bin_red"/>\n'
     found = guard().redirect(placed, required, policy)
-    assert found.missing == ("Pick",) and {i for i, _ in found.openers} == ids("<", " <", "<Pick")
-    assert guard().redirect(placed, required).missing == ("Stack",)          # without the policy, as before
+    assert found.missing == ("Pick",) and found.setup and {i for i, _ in found.openers} == ids("<", " <", "<Pick")
+    plain = guard().redirect(placed, required)                                # without the policy, as before
+    assert plain.missing == ("Stack",) and not plain.setup
     picked = placed + '      <Pick object="green_medium"/>\n'
     assert guard().redirect(picked, required, policy).missing == ("Stack",)
+    assert not guard().redirect(picked, required, policy).setup
     # a sequence that ran a Place last hands on nothing held either
     nested = HEAD + ('    <Sequence>\n      <Sequence>\n        <Pick object="red_small"/>\n'
                      '        <Place object="red_small" target="bin_red"/>\n      </Sequence>\n')
-    assert openable(nested, ["Stack"], policy) == ("Pick",)
+    assert openable(nested, ["Stack"], policy) == (("Pick",), True)
+    # a set-up the request does not offer is not opened: the missing step, as before
+    unoffered = repeat_policy(actions[1:], setups={"Place": {"Pick": ("object",)}, "Stack": {"Pick": ("object",)}})
+    assert openable(nested, ["Stack"], unoffered) == (("Stack",), False)
     # where the set-up cannot follow either (a Pick right after a Pick of a cube no Stack takes), the missing ones
     only_green = ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=["green_medium"]),
                                             PortSpec("on", type="object", required=True, values=["red_large"])])
     stuck = HEAD + '    <Sequence>\n      <Pick object="red_small"/>\n'
     strict = repeat_policy([actions[0], only_green], setups={"Stack": {"Pick": ("object",)}})
     assert not strict.fits(stuck, "Stack") and not strict.fits(stuck, "Pick")
-    assert openable(stuck, ["Stack"], strict) == ("Stack",)
+    assert openable(stuck, ["Stack"], strict) == (("Stack",), False)
 
 
 def test_after_a_bare_angle_bracket_the_slash_is_the_close():

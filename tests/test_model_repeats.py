@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from toolkit.generators.base import ActionSpec, PortSpec
-from toolkit.model.repeats import RepeatGuard, find_repeats, port_values, previous_sibling, repeat_policy
+from toolkit.model.repeats import SEQUENCES, RepeatGuard, find_repeats, port_values, previous_sibling, repeat_policy
 
 HEAD = '<root BTCPP_format="4"><BehaviorTree ID="MainTree">'
 PLACES = ("hall_west", "hall_east", "hall_east_end", "dock")
@@ -100,6 +100,52 @@ def test_under_a_sequence_the_previous_sibling_is_what_ran_right_before():
     again = HEAD + ('<Sequence><Pick object="red_small"/><Sequence><Pick object="red_small"/>'
                     '<Place object="red_small" target="bin_red"/></Sequence></Sequence></BehaviorTree></root>')
     assert any("still held" in line for line in find_repeats(again, policy))
+
+
+#: random trees of sequences, a fallback and a decorator over leaves, for the property below
+_LEAF = st.builds(lambda name, value, pair: (name, value, pair), st.sampled_from(["Pick", "Place"]),
+                  st.sampled_from(["a", "b"]), st.booleans())
+_TREE = st.recursive(_LEAF, lambda inner: st.tuples(
+    st.sampled_from(["Sequence", "ReactiveSequence", "Fallback", "Inverter"]), st.lists(inner, min_size=1, max_size=3)),
+    max_leaves=10)
+
+
+def _xml(node, out: list, leaves: list) -> None:
+    """Serialise a :data:`_TREE` node into ``out``; each leaf's start offset and node go into ``leaves``."""
+    if len(node) == 3:
+        name, value, pair = node
+        leaves.append((sum(map(len, out)), name, value))
+        out.append(f'<{name} object="{value}"></{name}>' if pair else f'<{name} object="{value}"/>')
+        return
+    name, children = node
+    out.append(f"<{name}>")
+    for child in children:
+        _xml(child, out, leaves)
+    out.append(f"</{name}>")
+
+
+@settings(max_examples=300, deadline=None)
+@given(_TREE)
+def test_the_decoder_and_the_finished_tree_agree_on_what_ran_before(tree):
+    """previous_sibling on the text written so far and handover.ran_before on the finished tree name
+    the same leaf for every leaf under a sequence, self-closing or written as a pair."""
+    from toolkit.handover import ran_before
+    from toolkit.tree.xmlsafe import parse_xml
+
+    out, leaves = [HEAD + "<Sequence>"], []
+    _xml(tree, out, leaves)
+    text = "".join(out) + "</Sequence></BehaviorTree></root>"
+    document = parse_xml(text)
+    before_of = ran_before(document, lambda e: e.tag, list, SEQUENCES)
+    found = [e for e in document.iter() if e.tag in ("Pick", "Place")]
+    assert len(found) == len(leaves)
+    for element, (offset, name, value) in zip(found, leaves):
+        if element.getparent().tag not in SEQUENCES:
+            continue
+        entry = before_of.get(id(element))
+        expected = None if entry is None else (entry[1].tag, [("object", entry[1].get("object"))])
+        sibling = previous_sibling(text[:offset])
+        assert (None if sibling is None else sibling[1:]) == expected, text[:offset]
 
 
 #: a world with one door, and a dock the robot goes to without a port

@@ -60,20 +60,22 @@ def unused(text: str, names: Sequence[str]) -> list[str]:
     return [name for name in names if not re.search(r"<" + re.escape(name) + r"[\s/>]", text)]
 
 
-def openable(text: str, missing: Sequence[str], policy=None) -> tuple[str, ...]:
-    """The leaves the guard opens after ``text`` for the ``missing`` ones: those the repeat guard's
-    ``policy`` lets follow the previous sibling (:meth:`~toolkit.model.repeats.RepeatPolicy.fits`);
-    where it lets none, the set-up steps they take from (:func:`toolkit.handover.takes`) that may
-    follow it, so a ``Stack`` still missing after a ``Place`` (nothing held) gets its ``Pick``
-    first and follows it at the next close; where neither fits, the missing ones, as without a
-    policy."""
+def openable(text: str, missing: Sequence[str], policy=None) -> tuple[tuple[str, ...], bool]:
+    """The leaves the guard opens after ``text`` for the ``missing`` ones, and whether they are
+    set-up steps instead: those of ``missing`` that the repeat policy's rules let follow what ran
+    before (:meth:`~toolkit.model.repeats.RepeatPolicy.fits`, read even where the repeat guard has
+    no value to refuse); where they let none, the offered set-up steps those take from
+    (:func:`toolkit.handover.takes`) that may follow it, so a ``Stack`` still missing after a
+    ``Place`` (nothing held) gets its ``Pick`` first and follows it at the next close; where
+    neither fits, the missing ones, as without a policy."""
     if policy is None:
-        return tuple(missing)
+        return tuple(missing), False
     fitting = tuple(name for name in missing if policy.fits(text, name))
     if fitting:
-        return fitting
-    setups = dict.fromkeys(step for name in missing for step in sorted(policy.takes(name)) if policy.fits(text, step))
-    return tuple(setups) or tuple(missing)
+        return fitting, False
+    setups = tuple(dict.fromkeys(step for name in missing for step in sorted(policy.takes(name))
+                                 if (not policy.names or step in policy.names) and policy.fits(text, step)))
+    return (setups, True) if setups else (tuple(missing), False)
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,8 @@ class Redirect:
     closing: frozenset
     openers: tuple
     missing: tuple
+    #: the openers lead to set-up steps of the missing actions, not to the missing ones themselves
+    setup: bool = False
 
 
 class CoverGuard:
@@ -123,9 +127,9 @@ class CoverGuard:
         if not missing:
             return None
         closing, candidates = (self.slash, self.named) if bare else (self.closing, self.opening)
-        opened = openable(body, missing, policy)
+        opened, setup = openable(body, missing, policy)
         openers = tuple((i, so_far) for i, so_far in candidates if any(leads_to(so_far, n) for n in opened))
-        return Redirect(closing, openers, opened) if openers else None
+        return Redirect(closing, openers, opened, setup) if openers else None
 
     @staticmethod
     def instead(redirect: Redirect, scores) -> tuple[int, str] | None:

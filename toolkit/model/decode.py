@@ -67,7 +67,9 @@ class Sample:
     closed: bool = False     # the token budget ran out and the closer finished the document
     finished: bool = True    # the document is complete (always true when constrained)
     token_ids: list[int] = field(default_factory=list)  # the completion's tokens, as decoded
-    redirected: int | None = None  # where the cover guard first wrote a leaf instead of a close (index in token_ids)
+    # where the cover guard first wrote a missing leaf instead of a close (index in token_ids); None also
+    # when it wrote a set-up step first (a Pick for a Stack), which cover placement must not split off
+    redirected: int | None = None
 
 
 @dataclass
@@ -236,6 +238,7 @@ class Decoder:
         suffix = [""] * k
         row_seconds = [0.0] * k
         redirected: list[int | None] = [None] * k
+        paired = [False] * k   # the cover guard wrote a set-up step in this row (see below)
         pad = next(iter(self.eos_ids), 0)
         ports = port_signatures(actions) if grammar is not None and dataflow and tree_id != "Repair" else None
         # a repair's fallback may not say its previous child again either (the leaf has just failed)
@@ -313,7 +316,10 @@ class Decoder:
                     found = self.cover_guard.instead(redirect, logits[i]) if redirect is not None else None
                     if found is not None:
                         chosen[i], covering[i] = found
-                        if redirected[i] is None:
+                        # cover placement moves one missing leaf; a set-up the guard wrote (a Pick for
+                        # the Stack after it) goes with what follows it, so such a row is not moved
+                        paired[i] = paired[i] or redirect.setup
+                        if redirected[i] is None and not paired[i]:
                             redirected[i] = len(rows[i])
                 feed: list[list[int]] = []
                 for i in range(k):

@@ -180,21 +180,25 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
     is a ``Stack`` right after a ``Place``); and the first child of a sequence under a sequence
     comes right after what ran before that sequence (``<Pick .../><Sequence><Pick``), as
     :func:`toolkit.handover.ran_before` reads a finished tree."""
-    # a frame per open element: [name, the last child closed in it: (name, attributes, leaf?) or None]
-    frames: list[list] = [["", None]]
+    # a frame per open element: [name, the last child closed in it: (name, attributes, leaf?) or None,
+    # its own attributes]
+    frames: list[list] = [["", None, ""]]
     for tag in ANY_TAG.finditer(text):
         closing, name, attributes, empty = tag.groups()
         if closing:
             if len(frames) > 1:
                 done = frames.pop()
-                ends = done[1] if done[0] in SEQUENCES and done[1] is not None and done[1][2] else None
+                if done[1] is None:   # <Place ...></Place>: a leaf written as a pair, as a parser reads it
+                    frames[-1][1] = (done[0], done[2], True)
+                    continue
+                ends = done[1] if done[0] in SEQUENCES and done[1][2] else None
                 frames[-1][1] = ends if ends is not None and frames[-1][0] in SEQUENCES else (done[0], "", False)
             continue
         if empty:
             frames[-1][1] = (name, attributes, True)
         else:
-            frames.append([name, None])
-    parent, last = frames[-1]
+            frames.append([name, None, attributes])
+    parent, last, _ = frames[-1]
     depth = len(frames) - 1
     while last is None and depth > 1 and frames[depth][0] in SEQUENCES and frames[depth - 1][0] in SEQUENCES:
         depth -= 1   # a sequence's first child runs right after what ran before that sequence
