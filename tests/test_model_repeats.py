@@ -136,7 +136,7 @@ def test_the_decoder_and_the_finished_tree_agree_on_what_ran_before(tree):
     _xml(tree, out, leaves)
     text = "".join(out) + "</Sequence></BehaviorTree></root>"
     document = parse_xml(text)
-    before_of = ran_before(document, lambda e: e.tag, list, SEQUENCES)
+    before_of = ran_before(document, lambda e: e.tag, list)
     found = [e for e in document.iter() if e.tag in ("Pick", "Place")]
     assert len(found) == len(leaves)
     for element, (offset, name, value) in zip(found, leaves):

@@ -22,10 +22,15 @@ writes (:mod:`toolkit.model.repeats`) and the validator warns about them in any 
 
 from __future__ import annotations
 
-from typing import Callable, Collection, Mapping
+from typing import Callable, Mapping
 
 #: step name -> its set-up step -> the ports they share (a palette's ``after`` for each node that has one)
 Setups = Mapping[str, Mapping[str, tuple]]
+
+#: controls that tick their children in turn and succeed only when every one has: what ran right
+#: before a leaf is read through them (:func:`ran_before`), and a leaf repeating its previous
+#: sibling under one re-does the same thing (:mod:`toolkit.model.repeats`, which the guards import it from)
+SEQUENCES = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory", "AsyncSequence"})
 
 
 def setups_of(nodes) -> dict[str, dict]:
@@ -55,7 +60,7 @@ def follows(setups: Setups, before: str, name: str) -> str | None:
     return None
 
 
-def ran_before(root, tag_of: Callable, children_of: Callable, sequences: Collection[str]) -> dict:
+def ran_before(root, tag_of: Callable, children_of: Callable) -> dict:
     """``id(leaf) -> (leaf, the leaf that ran right before it)`` for each leaf of ``root`` whose predecessor
     sequences alone fix: the leaf before it in a sequence, the leaf a sequence before it ran last (a
     sequence succeeds only when every child has), and, for a sequence's first leaf, the leaf that ran
@@ -72,7 +77,7 @@ def ran_before(root, tag_of: Callable, children_of: Callable, sequences: Collect
             if before is not None:
                 found[id(node)] = (node, before)
             return node
-        if tag_of(node) not in sequences:
+        if tag_of(node) not in SEQUENCES:
             for child in children:
                 walk(child, None)
             return None

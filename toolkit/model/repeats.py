@@ -52,12 +52,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..handover import follows, handover, holds, leaf_text, ran_before, takes
+from ..handover import SEQUENCES, follows, handover, holds, leaf_text, ran_before, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
-
-#: controls whose children run one after the other, each once: a repeat there re-does the same thing
-SEQUENCES = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory", "AsyncSequence"})
 
 
 def port_values(actions) -> dict[str, dict[str, frozenset]]:
@@ -335,18 +332,18 @@ def find_repeats(text: str, values) -> list[str]:
     found = []
     document = parse_xml(text)
     # under a sequence, the leaf that ran right before, through sequences (previous_sibling)
-    before_of = ran_before(document, lambda e: e.tag, _elements, SEQUENCES)
+    before_of = ran_before(document, lambda e: e.tag, _elements)
     for parent in document.iter():
         children = _elements(parent)
+        through = parent.tag in SEQUENCES
         for previous, element in zip([None] + children, children):
-            through = parent.tag in SEQUENCES
             before = before_of.get(id(element), (None, None))[1] if through else previous
             ports = policy.values.get(element.tag, {})
             named = [(k, v) for k, v in element.attrib.items() if k != "name" and v in ports.get(k, ())]
             for i, (port, value) in enumerate(named):
                 if any(v == value for _, v in named[:i]):
                     found.append(f"{element.tag} names {value} twice ({port})")
-            if before is not None and not len(before) and through:
+            if through and before is not None:   # ran_before gives leaves only
                 wrong = handover(policy.setups, (before.tag, before.attrib), (element.tag, element.attrib))
                 if wrong:
                     found.append(wrong)

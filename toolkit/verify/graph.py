@@ -34,13 +34,12 @@ import re
 from typing import Iterable
 
 from ..errors import Diagnostic, error, warning
-from ..handover import handover, ran_before, setups_of
+from ..handover import SEQUENCES, handover, ran_before, setups_of
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
 from .flow import LOOP, child_entry, kind_of, success_set
 
-_SEQUENCES = {"Sequence", "SequenceWithMemory", "AsyncSequence", "ReactiveSequence"}
 _FALLBACKS = {"Fallback", "AsyncFallback", "ReactiveFallback"}
 _ALWAYS_SUCCEEDS = {"AlwaysSuccess", "ForceSuccess"}
 _ALWAYS_FAILS = {"AlwaysFailure", "ForceFailure"}
@@ -142,7 +141,7 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             certain.update(guaranteed_keys(top, palette, models))
         before_of = {}
         for top in tree.children if setups else ():
-            before_of.update(ran_before(top, lambda n: n.type_id, lambda n: n.children, _SEQUENCES))
+            before_of.update(ran_before(top, lambda n: n.type_id, lambda n: n.children))
         count = 0
         for node, path in tree.walk():
             count += 1
@@ -201,7 +200,7 @@ def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnost
     type_id = node.type_id
     if type_id in _FALLBACKS:
         stoppers, outcome = _ALWAYS_SUCCEEDS, "always succeeds"
-    elif type_id in _SEQUENCES:
+    elif type_id in SEQUENCES:
         stoppers, outcome = _ALWAYS_FAILS, "always fails"
     else:
         return ()
