@@ -56,3 +56,20 @@ def doc(body: str, root_attrs: str = 'BTCPP_format="4"') -> str:
 
 def tree(node_xml: str, tree_id: str = "Main") -> str:
     return doc(f'<BehaviorTree ID="{tree_id}">\n{node_xml}\n</BehaviorTree>')
+
+
+def write_drawn_tree(node, out: list, leaves: list, port=lambda name: "object") -> None:
+    """Serialise a tree drawn by a Hypothesis strategy into ``out``: a leaf is ``(name, value,
+    written as a pair?)`` with its one port named by ``port(name)``, a parent ``(name, children)``.
+    Each leaf's start offset in the text, name and value go into ``leaves``."""
+    if len(node) == 3:
+        name, value, pair = node
+        leaves.append((sum(map(len, out)), name, value))
+        attribute = f'{port(name)}="{value}"'
+        out.append(f"<{name} {attribute}></{name}>" if pair else f"<{name} {attribute}/>")
+        return
+    name, children = node
+    out.append(f"<{name}>")
+    for child in children:
+        write_drawn_tree(child, out, leaves, port)
+    out.append(f"</{name}>")

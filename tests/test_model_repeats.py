@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from toolkit.generators.base import ActionSpec, PortSpec
+from tests.conftest import write_drawn_tree
 from toolkit.model.repeats import SEQUENCES, RepeatGuard, find_repeats, port_values, previous_sibling, repeat_policy
 
 HEAD = '<root BTCPP_format="4"><BehaviorTree ID="MainTree">'
@@ -110,20 +111,6 @@ _TREE = st.recursive(_LEAF, lambda inner: st.tuples(
     max_leaves=10)
 
 
-def _xml(node, out: list, leaves: list) -> None:
-    """Serialise a :data:`_TREE` node into ``out``; each leaf's start offset and node go into ``leaves``."""
-    if len(node) == 3:
-        name, value, pair = node
-        leaves.append((sum(map(len, out)), name, value))
-        out.append(f'<{name} object="{value}"></{name}>' if pair else f'<{name} object="{value}"/>')
-        return
-    name, children = node
-    out.append(f"<{name}>")
-    for child in children:
-        _xml(child, out, leaves)
-    out.append(f"</{name}>")
-
-
 @settings(max_examples=300, deadline=None)
 @given(_TREE)
 def test_the_decoder_and_the_finished_tree_agree_on_what_ran_before(tree):
@@ -133,7 +120,7 @@ def test_the_decoder_and_the_finished_tree_agree_on_what_ran_before(tree):
     from toolkit.tree.xmlsafe import parse_xml
 
     out, leaves = [HEAD + "<Sequence>"], []
-    _xml(tree, out, leaves)
+    write_drawn_tree(tree, out, leaves)
     text = "".join(out) + "</Sequence></BehaviorTree></root>"
     document = parse_xml(text)
     before_of = ran_before(document, lambda e: e.tag, list)

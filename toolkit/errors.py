@@ -77,6 +77,9 @@ CODES: dict[str, tuple[str, str]] = {
     "G209": ("step out of step with its set-up (warning)",
              "write a step right after the set-up it needs and give it the set-up's value (Pick, then Place or "
              "Stack of that object), and use what a step holds before taking another"),
+    "G210": ("alternative that begins as the one before it (warning)",
+             "begin a Fallback's later child (or an IfThenElse's else branch) with another step than the "
+             "alternative before it, or retry that step with RetryUntilSuccessful"),
     # --- migration ----------------------------------------------------------------
     "M001": ("v3 construct not migrated", "btgen migrate left it in place: rewrite it by hand for v4 (see the reason)"),
     # --- CLI usage --------------------------------------------------------------

@@ -23,6 +23,12 @@ that would complete them:
   tag, where refusing the value would leave nothing to write. New trees keep the value rule
   only: refused a second ``GoToDock`` at its tag, the one-shot adapter nested ``ReactiveSequence``
   after ``ReactiveSequence`` of ``GoToDock`` instead (nav-easy-10, measured);
+* **an alternative that begins as the one before it did**: a Fallback's later child (after a
+  composite one) or an IfThenElse's else branch whose first leaf would be the first leaf of the
+  alternative before it (:mod:`toolkit.alternatives`, :func:`previous_alternative`) only says
+  that step again, in new trees and repairs alike: zero-shot ``nav-medium-08`` drove to room 101
+  in both alternatives of "if room 101 is shut, skip it", and one-shot the same in both
+  branches of an ``IfThenElse``. The value that would complete it is refused, as for a repeat;
 * **a node naming one world value in two ports**: ``<Stack object="red_large" on="red_large"/>``,
   a path from a place to itself. A value another attribute of the same element already holds is
   refused where the port's values include it;
@@ -52,6 +58,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from ..alternatives import ALTERNATIVES, FALLBACKS, describe, repeated_starts
 from ..handover import SEQUENCES, follows, handover, holds, leaf_text, ran_before, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
@@ -72,8 +79,6 @@ def port_values(actions) -> dict[str, dict[str, frozenset]]:
     return found
 
 
-#: controls whose later children are the alternatives to the earlier ones
-FALLBACKS = frozenset({"Fallback", "ReactiveFallback"})
 #: an element's tag being written at the end of a text: (name so far)
 OPEN_TAG = re.compile(r"<([A-Za-z_][A-Za-z0-9_]*)?$")
 
@@ -205,6 +210,41 @@ def previous_sibling(text: str) -> tuple[str, str, list[tuple[str, str]]] | None
     return parent, last[0], ATTRIBUTE.findall(last[1])
 
 
+def previous_alternative(text: str) -> tuple[str, list[tuple[str, str]]] | None:
+    """``(name, attributes)`` of the leaf that a leaf written next, after ``text`` (an unfinished
+    document ending between elements), may not repeat (:mod:`toolkit.alternatives`): when it
+    would be the first leaf of a Fallback's later child, the first leaf of the child before it,
+    unless that child is a single leaf (a retry); when it would be the first leaf of an
+    IfThenElse's else branch, the first leaf of the then branch. None anywhere else. It reads
+    as :func:`toolkit.alternatives.repeated_starts` reads a finished tree."""
+    # a frame per open element: [name, the first leaf of each child closed so far: (name, attributes, leaf?)]
+    frames: list[list] = [["", []]]
+    for tag in ANY_TAG.finditer(text):
+        closing, name, attributes, empty = tag.groups()
+        if closing:
+            if len(frames) > 1:
+                done = frames.pop()
+                # a leaf written as a pair (<Place ...></Place>) is a leaf, as a parser reads it
+                first = (*done[1][0][:2], False) if done[1] else (done[0], ATTRIBUTE.findall(done[2]), True)
+                frames[-1][1].append(first)
+            continue
+        if empty:
+            frames[-1][1].append((name, ATTRIBUTE.findall(attributes), True))
+        else:
+            frames.append([name, [], attributes])
+    for parent in reversed(frames[1:]):
+        at = len(parent[1])   # the child number the next leaf (or the element holding it) takes
+        start = ALTERNATIVES.get(parent[0])
+        if start is not None and at > start:
+            if parent[0] == "IfThenElse" and at != 2:
+                return None
+            name, attributes, leaf = parent[1][at - 1]
+            return None if leaf and parent[0] in FALLBACKS else (name, attributes)
+        if at:
+            return None   # not the first leaf of this element, so of nothing above it either
+    return None
+
+
 class RepeatGuard:
     """Which tokens may not come next inside a world value, given the text so far."""
 
@@ -240,6 +280,12 @@ class RepeatGuard:
             if parent in policy.scopes and sibling_name == name and same_so_far \
                     and len(sibling_attributes) == len(written) + 1 and sibling_attributes[-1][0] == port:
                 refused.add(sibling_attributes[-1][1])
+        alternative = previous_alternative(text[:offset + opened.start()])
+        if alternative is not None:
+            first_name, first_attributes = alternative
+            if first_name == name and first_attributes[:len(written)] == written \
+                    and len(first_attributes) == len(written) + 1 and first_attributes[-1][0] == port:
+                refused.add(first_attributes[-1][1])
         refused &= allowed
         if not refused or refused == allowed:
             return None  # nothing to refuse, or nothing left to write
@@ -323,9 +369,11 @@ def _elements(parent) -> list:
 def find_repeats(text: str, values) -> list[str]:
     """What the guard refuses, found in a finished document ``text``: one line per leaf that repeats
     its previous sibling under a parent of the policy's scopes (its last attribute a world value,
-    or its tag fixing every port), per node naming one world value in two ports, and per step
-    that does not take the value of the set-up right before it (``values``: a :class:`RepeatPolicy`,
-    or a bare :func:`port_values` mapping). Empty for the decoder's trees."""
+    or its tag fixing every port), per node naming one world value in two ports, per step
+    that does not take the value of the set-up right before it, and per alternative that begins
+    with the leaf the alternative before it began with (its last attribute a world value;
+    :mod:`toolkit.alternatives`) (``values``: a :class:`RepeatPolicy`, or a bare
+    :func:`port_values` mapping). Empty for the decoder's trees."""
     from ..tree.xmlsafe import parse_xml
 
     policy = _policy(values)
@@ -355,4 +403,8 @@ def find_repeats(text: str, values) -> list[str]:
             if (same and last and last[0][1] in ports.get(last[0][0], ())) \
                     or _is_copy(policy.fixed, element.tag, list(before.attrib.items())):
                 found.append(f"{leaf_text(element.tag, element.attrib)} repeats its previous sibling")
+    for parent, leaf in repeated_starts(document, lambda e: e.tag, _elements, lambda e: dict(e.attrib)):
+        last = list(leaf.attrib.items())[-1:]
+        if last and last[0][1] in policy.values.get(leaf.tag, {}).get(last[0][0], ()):
+            found.append(describe(leaf_text(leaf.tag, leaf.attrib), parent.tag))
     return found

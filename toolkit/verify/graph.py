@@ -22,7 +22,10 @@ These run after the BT.CPP-equivalent checks pass:
   sequence before, the first of a sequence after: :func:`toolkit.handover.ran_before`), that the
   palette's set-up pairs (``after``) say cannot follow each other (:mod:`toolkit.handover`): a
   second ``Pick`` while the first cube is held, a ``Stack`` right after a ``Place`` with nothing
-  picked in between, a ``Place`` of another cube than the ``Pick`` before it.
+  picked in between, a ``Place`` of another cube than the ``Pick`` before it;
+* G210 (warning) an alternative that begins with the leaf the alternative before it began with
+  (a Fallback's later child after a composite one, an IfThenElse's else branch after its then
+  branch: :mod:`toolkit.alternatives`), so it only says that step again.
 
 The call graph between trees is a networkx graph (cycles are the validator's
 V108); data flow follows BT.CPP's pre-order tick order inside each tree.
@@ -33,8 +36,9 @@ from __future__ import annotations
 import re
 from typing import Iterable
 
+from ..alternatives import describe, repeated_starts
 from ..errors import Diagnostic, error, warning
-from ..handover import SEQUENCES, handover, ran_before, setups_of
+from ..handover import SEQUENCES, handover, leaf_text, ran_before, setups_of
 from ..palette import NodeModel, Palette
 from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
@@ -142,6 +146,11 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
         before_of = {}
         for top in tree.children if setups else ():
             before_of.update(ran_before(top, lambda n: n.type_id, lambda n: n.children))
+        starts = {}
+        for top in tree.children:
+            for parent, leaf in repeated_starts(top, lambda n: n.type_id, lambda n: n.children,
+                                                lambda n: n.port_attributes()):
+                starts[id(leaf)] = parent.type_id
         count = 0
         for node, path in tree.walk():
             count += 1
@@ -178,6 +187,9 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             out.extend(_unreachable(node, path, source))
             if setups:
                 out.extend(_out_of_step(node, path, source, setups, before_of))
+            if id(node) in starts:
+                out.append(warning("G210", describe(leaf_text(node.type_id, node.port_attributes()), starts[id(node)]),
+                                   file=source, line=node.line, path=path))
         if count > options.max_nodes:
             out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
                              file=source, line=tree.line))

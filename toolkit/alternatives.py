@@ -1,0 +1,90 @@
+"""Alternatives that begin the same way: a Fallback's later child, or an IfThenElse's else branch,
+whose first leaf is the first leaf of the alternative before it.
+
+A Fallback tries its next child when the one before has failed, and an IfThenElse runs its else
+branch instead of its then branch. A second alternative that starts with the very step the
+first started with (the same leaf, the same ports) only says that step again:
+``<Fallback><Sequence><MoveTo location="room_101"/><MoveTo location="meeting"/></Sequence>
+<Sequence><MoveTo location="room_101"/>...`` drives to room 101 once more when the first trip
+there has just failed, and an else branch that begins like its then branch makes the condition
+moot for that step. Of the 7,784 records of the committed training split 8 do that (5 under a
+Fallback, 3 under an IfThenElse), and no reference tree of the benchmark; of the embedded model's
+104 zero-shot and one-shot trees on the 52 tasks in session 25, 5 did, all in tasks they failed
+(zero-shot ``nav-medium-08`` drove to room 101 in both alternatives of "if room 101 is shut, skip
+it").
+
+Two cases are left alone. Under a Fallback, an alternative after a single leaf (``<Fallback>
+<Pick/><Pick/>``, ``<Fallback><MoveTo/><Sequence><MoveTo/>...``) is a retry of that leaf, which
+may succeed the second time. And the condition of an IfThenElse is not an alternative: its then
+branch may begin however it likes.
+
+The decoder refuses the value that would complete such a start
+(:func:`toolkit.model.repeats.previous_alternative`, reading an unfinished document), and the
+validator warns about one in any tree (G210, :func:`repeated_starts`, reading a finished one).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Iterable, TypeVar
+
+#: controls whose later children are tried when the one before failed
+FALLBACKS = frozenset({"Fallback", "ReactiveFallback"})
+#: controls whose children (from the one numbered here on) are alternatives to each other
+ALTERNATIVES = {"Fallback": 0, "ReactiveFallback": 0, "IfThenElse": 1}
+
+Element = TypeVar("Element")
+
+
+def first_leaf(element: Element, children_of: Callable[[Element], list]) -> Element:
+    """The leaf an element runs first: itself for a leaf, else its first child's first leaf."""
+    while children_of(element):
+        element = children_of(element)[0]
+    return element
+
+
+def earlier_starts(root: Element, tag_of: Callable[[Element], str],
+                   children_of: Callable[[Element], list]) -> dict[int, tuple[Element, Element, Element]]:
+    """For each leaf under ``root`` that begins an alternative with an alternative before it to
+    compare with (a Fallback's later child after a composite one, an IfThenElse's else branch):
+    ``id(leaf) -> (parent, the earlier alternative's first leaf, leaf)``, in document order of the
+    parents. Keyed by id and holding the leaf, as lxml makes new proxies for elements nobody holds.
+    Generic over the tree type (lxml elements, the validator's nodes), as
+    :func:`toolkit.handover.ran_before` is."""
+    found: dict[int, tuple[Element, Element, Element]] = {}
+
+    def visit(element: Element) -> None:
+        children = children_of(element)
+        start = ALTERNATIVES.get(tag_of(element))
+        if start is not None:
+            options = children[start:start + 2] if tag_of(element) == "IfThenElse" else children
+            for before, after in zip(options, options[1:]):
+                if tag_of(element) in FALLBACKS and not children_of(before):
+                    continue   # a retry of a single leaf
+                leaf = first_leaf(after, children_of)
+                found[id(leaf)] = (element, first_leaf(before, children_of), leaf)
+        for child in children:
+            visit(child)
+
+    visit(root)
+    return found
+
+
+def repeated_starts(root: Element, tag_of: Callable[[Element], str], children_of: Callable[[Element], list],
+                    attributes_of: Callable[[Element], dict]) -> list[tuple[Element, Element]]:
+    """``(parent, leaf)`` for each leaf that begins an alternative under ``root`` with the same
+    leaf (tag, and attributes but ``name``) as the alternative before it (:func:`earlier_starts`),
+    in document order."""
+    def ports(e: Element) -> dict:
+        return {k: v for k, v in attributes_of(e).items() if k != "name"}
+
+    return [(parent, leaf) for parent, earlier, leaf in earlier_starts(root, tag_of, children_of).values()
+            if tag_of(earlier) == tag_of(leaf) and ports(earlier) == ports(leaf)]
+
+
+def describe(leaf_text: str, parent: str) -> str:
+    """The message for an alternative whose first leaf (written as ``leaf_text``) repeats the start
+    of the one before it under ``parent``."""
+    if parent == "IfThenElse":
+        return f"the else branch begins with {leaf_text}, as the then branch does"
+    return f"this alternative begins with {leaf_text}, as the one before it did, which has just failed"
+
