@@ -56,6 +56,20 @@ def test_cache_is_a_plain_safetensors_checkpoint(model_dir):
     assert embedded_gguf().name.endswith(".gguf") and embedded_gguf().stat().st_size > 50_000_000
 
 
+def test_loading_the_model_draws_no_progress_bar(model_dir, capfd):
+    """transformers' "Loading weights" bar went to stderr on every load, between a command's tree
+    and its report; the load is quiet now and leaves the bar setting as it found it."""
+    from transformers.utils import logging as hf_logging
+
+    from toolkit.model.load import load_model
+
+    before = hf_logging.is_progress_bar_enabled()
+    capfd.readouterr()
+    load_model()
+    assert "Loading weights" not in capfd.readouterr().err
+    assert hf_logging.is_progress_bar_enabled() == before
+
+
 def test_cache_location_follows_btgen_cache(monkeypatch, tmp_path):
     monkeypatch.setenv("BTGEN_CACHE", str(tmp_path))
     assert embedded_dir() == tmp_path / "models" / "smollm2-135m-instruct"

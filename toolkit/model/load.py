@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import re
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -113,6 +114,22 @@ def adapter_instruction(adapter_dir: str | None) -> str | None:
     return value if isinstance(value, str) and value.strip() else None
 
 
+@contextmanager
+def no_weight_bars():
+    """Load without transformers' "Loading weights" bar: it is drawn on stderr for every load
+    (under a second for the embedded model), between a command's own output and its report. A
+    hub download's own progress (huggingface_hub's) still shows."""
+    from transformers.utils import logging as hf_logging
+
+    shown = hf_logging.is_progress_bar_enabled()
+    hf_logging.disable_progress_bar()
+    try:
+        yield
+    finally:
+        if shown:
+            hf_logging.enable_progress_bar()
+
+
 def load_tokenizer(base: str, local: bool):
     from transformers import AutoTokenizer
 
@@ -134,7 +151,8 @@ def load_model(base_model: str | None = None, adapter: str | None = None, dtype:
     adapter_dir, note = resolve_adapter(adapter)
     try:
         tokenizer = load_tokenizer(base, local)
-        model = AutoModelForCausalLM.from_pretrained(base, dtype=dtype_obj, local_files_only=local)
+        with no_weight_bars():
+            model = AutoModelForCausalLM.from_pretrained(base, dtype=dtype_obj, local_files_only=local)
     except OSError as exc:
         raise BtgenError(error("L003", f"cannot load the base model {base}: {exc}")) from None
     if adapter_dir is not None:
