@@ -7,7 +7,6 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.conftest import write_drawn_tree
 from toolkit.alternatives import earlier_starts, repeated_starts
 from toolkit.generators.base import ActionSpec, PortSpec
 from toolkit.model.repeats import RepeatGuard, find_repeats, port_values, previous_alternative
@@ -56,6 +55,45 @@ def test_an_else_branch_may_not_begin_as_its_then_branch():
     assert "room_101" in refused(leaf_then)   # an IfThenElse has no retry to leave alone
 
 
+def test_the_start_rule_never_costs_an_older_refusal():
+    """With two cubes, ``<Stack object="red" on="`` refuses ``red`` (one value in two ports). An
+    earlier alternative that began ``<Stack object="red" on="green"/>`` would refuse ``green`` too,
+    which would leave nothing to write and switch the guard off; the older refusal stands."""
+    cubes = ["red", "green"]
+    stack = [ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=cubes),
+                                        PortSpec("on", type="object", required=True, values=cubes)])]
+    guard = RepeatGuard(["red", "green", '"'])
+    text = HEAD + '<Fallback><Sequence><Stack object="red" on="green"/><Stack object="green" on="red"/></Sequence>' \
+                  '<Sequence><Stack object="red" on="'
+    assert guard.refused_values(text, port_values(stack))[2] == frozenset({"red"})
+
+
+def test_a_name_or_the_order_of_ports_does_not_hide_a_start():
+    """The validator and find_repeats compare leaves without ``name`` and by port: so does the guard."""
+    named = HEAD + f'<Fallback><Sequence><MoveTo name="go" location="room_101"/><MoveTo location="meeting"/>' \
+                   f'</Sequence><Sequence><MoveTo location="'
+    assert "room_101" in refused(named)
+    cubes = ["red", "green", "blue"]
+    stack = [ActionSpec("Stack", ports=[PortSpec("object", type="object", required=True, values=cubes),
+                                        PortSpec("on", type="object", required=True, values=cubes)])]
+    guard = RepeatGuard(cubes + ['"'])
+    swapped = HEAD + '<Fallback><Sequence><Stack on="green" object="red"/><Stack object="blue" on="red"/></Sequence>' \
+                     '<Sequence><Stack object="red" on="'
+    assert "green" in guard.refused_values(swapped, port_values(stack))[2]
+
+
+def test_a_retry_under_single_child_elements_is_a_retry():
+    """``<Fallback><Timeout><MoveTo/></Timeout><MoveTo/>`` tries the same leaf again without the time
+    limit: a retry, left alone by the guard, find_repeats and G210 alike."""
+    for wrapper in ("Timeout", "RetryUntilSuccessful", "Sequence"):
+        text = HEAD + f'<Fallback><{wrapper}><MoveTo location="room_101"/></{wrapper}><MoveTo location="'
+        assert refused(text) == set(), wrapper
+        assert find_repeats(text + 'room_101"/></Fallback>' + TAIL, VALUES) == []
+    deeper = HEAD + '<Fallback><Timeout><Sequence><MoveTo location="room_101"/><MoveTo location="meeting"/>' \
+                    '</Sequence></Timeout><MoveTo location="'
+    assert "room_101" in refused(deeper)   # a composite under the decorator is not a single leaf
+
+
 def test_previous_alternative_reads_only_first_leaves_of_later_alternatives():
     assert previous_alternative(HEAD + f"<Fallback>{TRIP}<Sequence>") == ("MoveTo", [("location", "room_101")])
     assert previous_alternative(HEAD + f"<Fallback>{TRIP}") == ("MoveTo", [("location", "room_101")])
@@ -86,9 +124,43 @@ def test_finished_trees_and_the_validator_name_the_same_starts():
     assert "the else branch begins with" in warning.message
     retry = text.replace('<IsDoorOpen door="door_101"/>\n', "").replace("IfThenElse", "Fallback")
     assert "G210" in validate_text(retry, palette).codes()
+    for other in ("ReactiveFallback", "AsyncFallback"):
+        assert "G210" in validate_text(retry.replace("Fallback", other), palette).codes(), other
+    assert "G210" in validate_text(text.replace("IfThenElse", "WhileDoElse"), palette).codes()
+    skipped = retry.replace('<MoveTo location="room_101"/>\n</Fallback>',
+                            '<MoveTo location="room_101" _skipIf="true"/>\n</Fallback>')
+    assert "G210" not in validate_text(skipped, palette).codes()   # a precondition makes it another step
     one = retry.replace('<Sequence>\n<MoveTo location="room_101"/>\n<MoveTo location="meeting"/>\n</Sequence>',
                         '<MoveTo location="room_101"/>')
     assert "G210" not in validate_text(one, palette).codes()   # a retry of one leaf
+
+
+def test_a_subtree_start_is_named_as_the_tree_writes_it():
+    from toolkit.palette import find_palette
+    from toolkit.verify.validator import validate_text
+
+    text = ('<root BTCPP_format="4" main_tree_to_execute="MainTree">\n<BehaviorTree ID="MainTree">\n<Fallback>\n'
+            '<Sequence>\n<SubTree ID="Leg"/>\n<MoveTo location="meeting"/>\n</Sequence>\n<Sequence>\n'
+            '<SubTree ID="Leg"/>\n<MoveTo location="kitchen"/>\n</Sequence>\n</Fallback>\n</BehaviorTree>\n'
+            '<BehaviorTree ID="Leg">\n<MoveTo location="room_101"/>\n</BehaviorTree>\n</root>\n')
+    [warning] = [d for d in validate_text(text, find_palette("mobile_base")).warnings if d.code == "G210"]
+    assert '<SubTree ID="Leg"/>' in warning.message and warning.line == 9
+
+
+def test_the_training_split_count_the_readme_gives():
+    """README "No alternative begins as the one before": 8 of the 7,784 training records (5 under a
+    Fallback, 3 under an IfThenElse) begin an alternative as the one before."""
+    import json
+    from collections import Counter
+    from pathlib import Path
+
+    counts, records = Counter(), 0
+    for line in Path("datasets/btgen-synth/train.jsonl").read_text(encoding="utf-8").splitlines():
+        records += 1
+        root = parse_xml(json.loads(line)["output"])
+        tags = {parent.tag for parent, _ in repeated_starts(root, lambda e: e.tag, list, lambda e: dict(e.attrib))}
+        counts.update(tags)
+    assert records == 7784 and counts == Counter({"Fallback": 5, "IfThenElse": 3})
 
 
 def test_no_benchmark_reference_tree_begins_an_alternative_as_the_one_before():
@@ -102,35 +174,63 @@ def test_no_benchmark_reference_tree_begins_an_alternative_as_the_one_before():
     for path in sorted(Path("specs/tasks").glob("*.yaml")):
         task = load_task(path.stem)
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
-        assert "G210" not in validate_text(task.reference_path().read_text(), palette).codes(), path.stem
+        report = validate_text(task.reference_path().read_text(), palette)
+        assert report.valid and "G210" not in report.codes(), path.stem   # graph checks ran
 
 
-#: random trees of a sequence, the two fallbacks, an IfThenElse (a condition and two branches) and a
-#: decorator over MoveTo leaves, for the property below
-_LEAF = st.builds(lambda value, pair: ("MoveTo", value, pair), st.sampled_from(["a", "b"]), st.booleans())
+#: random trees of a sequence, the fallbacks, an IfThenElse (a condition and one or two branches),
+#: single-child elements and a decorator over MoveTo leaves (some with a name), for the property below
+_LEAF = st.builds(lambda value, pair, named: ("MoveTo", value, pair, named), st.sampled_from(["a", "b"]),
+                  st.booleans(), st.booleans())
 _TREE = st.recursive(_LEAF, lambda inner: st.one_of(
-    st.tuples(st.sampled_from(["Sequence", "Fallback", "ReactiveFallback", "Inverter"]),
+    st.tuples(st.sampled_from(["Sequence", "Fallback", "ReactiveFallback", "Inverter", "Timeout"]),
               st.lists(inner, min_size=1, max_size=3)),
-    st.tuples(st.just("IfThenElse"), st.tuples(st.just(("IsDoorOpen", "d", False)), inner, inner).map(list))),
+    st.tuples(st.just("IfThenElse"), st.tuples(st.just(("IsDoorOpen", "d", False, False)), inner, inner).map(list)),
+    st.tuples(st.just("IfThenElse"), st.tuples(st.just(("IsDoorOpen", "d", False, False)), inner).map(list))),
     max_leaves=10)
+#: the guard's policy for the property: three places, so the rules together never refuse them all
+GUARD_VALUES = port_values([ActionSpec("MoveTo", ports=[PortSpec("location", type="location", required=True,
+                                                                  values=["a", "b", "c"])])])
 
 
-@settings(max_examples=300, deadline=None)
+def _write(node, out: list, leaves: list) -> None:
+    if len(node) == 4:
+        name, value, pair, named = node
+        leaves.append(sum(map(len, out)))
+        port = "door" if name == "IsDoorOpen" else "location"
+        attributes = (' name="step"' if named else "") + f' {port}="{value}"'
+        out.append(f"<{name}{attributes}></{name}>" if pair else f"<{name}{attributes}/>")
+        return
+    name, children = node
+    out.append(f"<{name}>")
+    for child in children:
+        _write(child, out, leaves)
+    out.append(f"</{name}>")
+
+
+@settings(max_examples=400, deadline=None)
 @given(_TREE)
 def test_the_decoder_and_the_finished_tree_agree_on_the_earlier_start(tree):
     """previous_alternative on the text written before each leaf and earlier_starts on the finished
-    tree name the same earlier first leaf (or none), for leaves self-closing or written as pairs."""
+    tree name the same earlier first leaf (or none), for leaves self-closing or written as pairs,
+    with or without a name; and where that leaf is a MoveTo, the guard refuses its place there,
+    as find_repeats reads the finished tree."""
     out, offsets = [HEAD], []
-    write_drawn_tree(tree, out, offsets, lambda name: "door" if name == "IsDoorOpen" else "location")
+    _write(tree, out, offsets)
     text = "".join(out) + TAIL
     document = parse_xml(text)
     earlier = earlier_starts(document, lambda e: e.tag, list)
     found = [e for e in document.iter() if e.tag in ("MoveTo", "IsDoorOpen")]
     assert len(found) == len(offsets)
-    for element, (offset, _, _) in zip(found, offsets):
+    guard = RepeatGuard(["a", "b", "c", '"'])
+    for element, offset in zip(found, offsets):
         entry = earlier.get(id(element))
         expected = None if entry is None else (entry[1].tag, sorted(entry[1].attrib.items()))
         got = previous_alternative(text[:offset])
         assert (None if got is None else (got[0], sorted(got[1]))) == expected, text[:offset]
-    for parent, leaf in repeated_starts(document, lambda e: e.tag, list, lambda e: dict(e.attrib)):
-        assert dict(earlier[id(leaf)][1].attrib) == dict(leaf.attrib) and parent.tag in ("Fallback", "ReactiveFallback", "IfThenElse")
+        if entry is not None and entry[1].tag == "MoveTo":
+            refused = guard.refused_values(text[:offset] + '<MoveTo location="', GUARD_VALUES)
+            assert refused is not None and entry[1].get("location") in refused[2], text[:offset]
+    repeats = [line for line in find_repeats(text, GUARD_VALUES) if "alternative" in line or "else branch" in line]
+    starts = repeated_starts(document, lambda e: e.tag, list, lambda e: dict(e.attrib))
+    assert len(repeats) == sum(1 for _, leaf in starts if leaf.tag == "MoveTo")   # the world values' leaves

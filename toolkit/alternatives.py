@@ -15,8 +15,12 @@ it").
 
 Two cases are left alone. Under a Fallback, an alternative after a single leaf (``<Fallback>
 <Pick/><Pick/>``, ``<Fallback><MoveTo/><Sequence><MoveTo/>...``) is a retry of that leaf, which
-may succeed the second time. And the condition of an IfThenElse is not an alternative: its then
-branch may begin however it likes.
+may succeed the second time; so is one after a leaf under single-child elements only (a
+``Timeout`` or a ``RetryUntilSuccessful`` around it). And the condition of an IfThenElse (or a
+WhileDoElse) is not an alternative: its then branch may begin however it likes.
+
+Leaves are compared by tag and attributes, ``name`` left out (a SubTree by the tree it calls and
+its remappings).
 
 The decoder refuses the value that would complete such a start
 (:func:`toolkit.model.repeats.previous_alternative`, reading an unfinished document), and the
@@ -28,9 +32,11 @@ from __future__ import annotations
 from typing import Callable, Iterable, TypeVar
 
 #: controls whose later children are tried when the one before failed
-FALLBACKS = frozenset({"Fallback", "ReactiveFallback"})
+FALLBACKS = frozenset({"Fallback", "ReactiveFallback", "AsyncFallback"})
+#: controls whose second and third children are run one instead of the other, after the first
+CONDITIONALS = frozenset({"IfThenElse", "WhileDoElse"})
 #: controls whose children (from the one numbered here on) are alternatives to each other
-ALTERNATIVES = {"Fallback": 0, "ReactiveFallback": 0, "IfThenElse": 1}
+ALTERNATIVES = {**{name: 0 for name in FALLBACKS}, **{name: 1 for name in CONDITIONALS}}
 
 Element = TypeVar("Element")
 
@@ -40,6 +46,18 @@ def first_leaf(element: Element, children_of: Callable[[Element], list]) -> Elem
     while children_of(element):
         element = children_of(element)[0]
     return element
+
+
+def single_leaf(element: Element, children_of: Callable[[Element], list]) -> bool:
+    """Is ``element`` one leaf, perhaps under elements with one child each (``<Timeout><Pick/>``)?"""
+    while len(children_of(element)) == 1:
+        element = children_of(element)[0]
+    return not children_of(element)
+
+
+def same_leaf(a: dict, b: dict) -> bool:
+    """Do two leaves' attributes (their tags already equal) say the same step: all but ``name``?"""
+    return {k: v for k, v in a.items() if k != "name"} == {k: v for k, v in b.items() if k != "name"}
 
 
 def earlier_starts(root: Element, tag_of: Callable[[Element], str],
@@ -56,9 +74,9 @@ def earlier_starts(root: Element, tag_of: Callable[[Element], str],
         children = children_of(element)
         start = ALTERNATIVES.get(tag_of(element))
         if start is not None:
-            options = children[start:start + 2] if tag_of(element) == "IfThenElse" else children
+            options = children[start:start + 2] if tag_of(element) in CONDITIONALS else children
             for before, after in zip(options, options[1:]):
-                if tag_of(element) in FALLBACKS and not children_of(before):
+                if tag_of(element) in FALLBACKS and single_leaf(before, children_of):
                     continue   # a retry of a single leaf
                 leaf = first_leaf(after, children_of)
                 found[id(leaf)] = (element, first_leaf(before, children_of), leaf)
@@ -72,19 +90,16 @@ def earlier_starts(root: Element, tag_of: Callable[[Element], str],
 def repeated_starts(root: Element, tag_of: Callable[[Element], str], children_of: Callable[[Element], list],
                     attributes_of: Callable[[Element], dict]) -> list[tuple[Element, Element]]:
     """``(parent, leaf)`` for each leaf that begins an alternative under ``root`` with the same
-    leaf (tag, and attributes but ``name``) as the alternative before it (:func:`earlier_starts`),
-    in document order."""
-    def ports(e: Element) -> dict:
-        return {k: v for k, v in attributes_of(e).items() if k != "name"}
-
+    leaf (tag, and attributes but ``name``: :func:`same_leaf`) as the alternative before it
+    (:func:`earlier_starts`), in document order."""
     return [(parent, leaf) for parent, earlier, leaf in earlier_starts(root, tag_of, children_of).values()
-            if tag_of(earlier) == tag_of(leaf) and ports(earlier) == ports(leaf)]
+            if tag_of(earlier) == tag_of(leaf) and same_leaf(attributes_of(earlier), attributes_of(leaf))]
 
 
 def describe(leaf_text: str, parent: str) -> str:
     """The message for an alternative whose first leaf (written as ``leaf_text``) repeats the start
     of the one before it under ``parent``."""
-    if parent == "IfThenElse":
+    if parent in CONDITIONALS:
         return f"the else branch begins with {leaf_text}, as the then branch does"
     return f"this alternative begins with {leaf_text}, as the one before it did, which has just failed"
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import re
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -117,17 +117,20 @@ def adapter_instruction(adapter_dir: str | None) -> str | None:
 @contextmanager
 def no_weight_bars():
     """Load without transformers' "Loading weights" bar: it is drawn on stderr for every load
-    (under a second for the embedded model), between a command's own output and its report. A
-    hub download's own progress (huggingface_hub's) still shows."""
+    (under a second for the embedded model), between a command's own output and its report.
+    transformers' switch hides huggingface_hub's bars too, so the callers use it only for a model
+    on local disk (a hub download keeps its progress); both settings are restored afterwards."""
+    from huggingface_hub.utils import are_progress_bars_disabled, disable_progress_bars, enable_progress_bars
     from transformers.utils import logging as hf_logging
 
-    shown = hf_logging.is_progress_bar_enabled()
+    shown, hub_hidden = hf_logging.is_progress_bar_enabled(), are_progress_bars_disabled()
     hf_logging.disable_progress_bar()
     try:
         yield
     finally:
         if shown:
             hf_logging.enable_progress_bar()
+        (disable_progress_bars if hub_hidden else enable_progress_bars)()
 
 
 def load_tokenizer(base: str, local: bool):
@@ -151,7 +154,7 @@ def load_model(base_model: str | None = None, adapter: str | None = None, dtype:
     adapter_dir, note = resolve_adapter(adapter)
     try:
         tokenizer = load_tokenizer(base, local)
-        with no_weight_bars():
+        with no_weight_bars() if local else nullcontext():
             model = AutoModelForCausalLM.from_pretrained(base, dtype=dtype_obj, local_files_only=local)
     except OSError as exc:
         raise BtgenError(error("L003", f"cannot load the base model {base}: {exc}")) from None

@@ -58,7 +58,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..alternatives import ALTERNATIVES, FALLBACKS, describe, repeated_starts
+from ..alternatives import ALTERNATIVES, CONDITIONALS, FALLBACKS, describe, repeated_starts
 from ..handover import SEQUENCES, follows, handover, holds, leaf_text, ran_before, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
@@ -214,19 +214,23 @@ def previous_alternative(text: str) -> tuple[str, list[tuple[str, str]]] | None:
     """``(name, attributes)`` of the leaf that a leaf written next, after ``text`` (an unfinished
     document ending between elements), may not repeat (:mod:`toolkit.alternatives`): when it
     would be the first leaf of a Fallback's later child, the first leaf of the child before it,
-    unless that child is a single leaf (a retry); when it would be the first leaf of an
-    IfThenElse's else branch, the first leaf of the then branch. None anywhere else. It reads
-    as :func:`toolkit.alternatives.repeated_starts` reads a finished tree."""
-    # a frame per open element: [name, the first leaf of each child closed so far: (name, attributes, leaf?)]
-    frames: list[list] = [["", []]]
+    unless that child is a single leaf (perhaps under single-child elements: a retry); when it
+    would be the first leaf of an IfThenElse's else branch, the first leaf of the then branch.
+    None anywhere else. It reads as :func:`toolkit.alternatives.earlier_starts` reads a finished
+    tree."""
+    # a frame per open element: [name, per child closed so far (its first leaf's name and
+    # attributes, single leaf?), the element's own attributes]
+    frames: list[list] = [["", [], ""]]
     for tag in ANY_TAG.finditer(text):
         closing, name, attributes, empty = tag.groups()
         if closing:
             if len(frames) > 1:
                 done = frames.pop()
-                # a leaf written as a pair (<Place ...></Place>) is a leaf, as a parser reads it
-                first = (*done[1][0][:2], False) if done[1] else (done[0], ATTRIBUTE.findall(done[2]), True)
-                frames[-1][1].append(first)
+                if done[1]:
+                    first_name, first_attributes, single = done[1][0]
+                    frames[-1][1].append((first_name, first_attributes, single and len(done[1]) == 1))
+                else:   # a leaf written as a pair (<Place ...></Place>) is a leaf, as a parser reads it
+                    frames[-1][1].append((done[0], ATTRIBUTE.findall(done[2]), True))
             continue
         if empty:
             frames[-1][1].append((name, ATTRIBUTE.findall(attributes), True))
@@ -236,10 +240,10 @@ def previous_alternative(text: str) -> tuple[str, list[tuple[str, str]]] | None:
         at = len(parent[1])   # the child number the next leaf (or the element holding it) takes
         start = ALTERNATIVES.get(parent[0])
         if start is not None and at > start:
-            if parent[0] == "IfThenElse" and at != 2:
+            if parent[0] in CONDITIONALS and at != 2:
                 return None
-            name, attributes, leaf = parent[1][at - 1]
-            return None if leaf and parent[0] in FALLBACKS else (name, attributes)
+            name, attributes, single = parent[1][at - 1]
+            return None if single and parent[0] in FALLBACKS else (name, attributes)
         if at:
             return None   # not the first leaf of this element, so of nothing above it either
     return None
@@ -280,13 +284,16 @@ class RepeatGuard:
             if parent in policy.scopes and sibling_name == name and same_so_far \
                     and len(sibling_attributes) == len(written) + 1 and sibling_attributes[-1][0] == port:
                 refused.add(sibling_attributes[-1][1])
-        alternative = previous_alternative(text[:offset + opened.start()])
-        if alternative is not None:
-            first_name, first_attributes = alternative
-            if first_name == name and first_attributes[:len(written)] == written \
-                    and len(first_attributes) == len(written) + 1 and first_attributes[-1][0] == port:
-                refused.add(first_attributes[-1][1])
         refused &= allowed
+        alternative = previous_alternative(text[:offset + opened.start()])
+        if alternative is not None and alternative[0] == name:
+            # the earlier start's ports but name: the same values so far, and this port the one left
+            earlier = {key: value for key, value in alternative[1] if key != "name"}
+            so_far = {key: value for key, value in written if key != "name"}
+            same = all(earlier.get(key) == value for key, value in so_far.items())
+            if same and set(earlier) - set(so_far) == {port} and earlier[port] in allowed \
+                    and refused | {earlier[port]} != allowed:   # never at the cost of the rules above
+                refused.add(earlier[port])
         if not refused or refused == allowed:
             return None  # nothing to refuse, or nothing left to write
         return typed, allowed, frozenset(refused)
@@ -404,7 +411,7 @@ def find_repeats(text: str, values) -> list[str]:
                     or _is_copy(policy.fixed, element.tag, list(before.attrib.items())):
                 found.append(f"{leaf_text(element.tag, element.attrib)} repeats its previous sibling")
     for parent, leaf in repeated_starts(document, lambda e: e.tag, _elements, lambda e: dict(e.attrib)):
-        last = list(leaf.attrib.items())[-1:]
+        last = [(k, v) for k, v in leaf.attrib.items() if k != "name"][-1:]
         if last and last[0][1] in policy.values.get(leaf.tag, {}).get(last[0][0], ()):
             found.append(describe(leaf_text(leaf.tag, leaf.attrib), parent.tag))
     return found

@@ -179,9 +179,11 @@ def _load_base(config: TrainConfig, device: str, qlora: bool, compute: str = "bf
         kwargs["device_map"] = {"": 0 if device == "cuda" else "cpu"}
     else:
         kwargs["dtype"] = torch.float32
+    from contextlib import nullcontext
+
     from ..model.load import no_weight_bars
 
-    with no_weight_bars():
+    with no_weight_bars() if local else nullcontext():
         model = AutoModelForCausalLM.from_pretrained(base, **kwargs)
     if qlora:
         from peft import prepare_model_for_kbit_training

@@ -36,7 +36,7 @@ from __future__ import annotations
 import re
 from typing import Iterable
 
-from ..alternatives import describe, repeated_starts
+from ..alternatives import FALLBACKS, describe, repeated_starts
 from ..errors import Diagnostic, error, warning
 from ..handover import SEQUENCES, handover, leaf_text, ran_before, setups_of
 from ..palette import NodeModel, Palette
@@ -44,7 +44,6 @@ from ..porttypes import blackboard_key
 from ..tree.model import Document, Node
 from .flow import LOOP, child_entry, kind_of, success_set
 
-_FALLBACKS = {"Fallback", "AsyncFallback", "ReactiveFallback"}
 _ALWAYS_SUCCEEDS = {"AlwaysSuccess", "ForceSuccess"}
 _ALWAYS_FAILS = {"AlwaysFailure", "ForceFailure"}
 _SCRIPT_ASSIGN_RE = re.compile(r"(@?[A-Za-z_][A-Za-z0-9_]*)\s*(?::=|\+=|-=|\*=|/=|=(?!=))")
@@ -149,7 +148,7 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
         starts = {}
         for top in tree.children:
             for parent, leaf in repeated_starts(top, lambda n: n.type_id, lambda n: n.children,
-                                                lambda n: n.port_attributes()):
+                                                lambda n: n.attributes):
                 starts[id(leaf)] = parent.type_id
         count = 0
         for node, path in tree.walk():
@@ -188,8 +187,10 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             if setups:
                 out.extend(_out_of_step(node, path, source, setups, before_of))
             if id(node) in starts:
-                out.append(warning("G210", describe(leaf_text(node.type_id, node.port_attributes()), starts[id(node)]),
-                                   file=source, line=node.line, path=path))
+                as_written = leaf_text("SubTree", {"ID": node.type_id, **node.port_attributes()}) \
+                    if node.is_subtree else leaf_text(node.type_id, node.port_attributes())
+                out.append(warning("G210", describe(as_written, starts[id(node)]), file=source, line=node.line,
+                                   path=path))
         if count > options.max_nodes:
             out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
                              file=source, line=tree.line))
@@ -210,7 +211,7 @@ def _out_of_step(node: Node, path: str, source: str | None, setups, before_of: d
 
 def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnostic]:
     type_id = node.type_id
-    if type_id in _FALLBACKS:
+    if type_id in FALLBACKS:
         stoppers, outcome = _ALWAYS_SUCCEEDS, "always succeeds"
     elif type_id in SEQUENCES:
         stoppers, outcome = _ALWAYS_FAILS, "always fails"
