@@ -29,7 +29,7 @@ validator warns about one in any tree (G210, :func:`repeated_starts`, reading a 
 
 from __future__ import annotations
 
-from typing import Callable, Iterable, TypeVar
+from typing import Callable, Iterable, Mapping, TypeVar
 
 #: controls whose later children are tried when the one before failed
 FALLBACKS = frozenset({"Fallback", "ReactiveFallback", "AsyncFallback"})
@@ -55,9 +55,15 @@ def single_leaf(element: Element, children_of: Callable[[Element], list]) -> boo
     return not children_of(element)
 
 
-def same_leaf(a: dict, b: dict) -> bool:
-    """Do two leaves' attributes (their tags already equal) say the same step: all but ``name``?"""
-    return {k: v for k, v in a.items() if k != "name"} == {k: v for k, v in b.items() if k != "name"}
+def step_attributes(attributes: Mapping | Iterable[tuple[str, str]]) -> dict[str, str]:
+    """A leaf's attributes as the step they say: all but ``name`` (a mapping or ``(key, value)`` pairs)."""
+    pairs = attributes.items() if isinstance(attributes, Mapping) else attributes
+    return {key: value for key, value in pairs if key != "name"}
+
+
+def same_leaf(a: Mapping, b: Mapping) -> bool:
+    """Do two leaves' attributes (their tags already equal) say the same step (:func:`step_attributes`)?"""
+    return step_attributes(a) == step_attributes(b)
 
 
 def earlier_starts(root: Element, tag_of: Callable[[Element], str],

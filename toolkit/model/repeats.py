@@ -58,7 +58,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..alternatives import ALTERNATIVES, CONDITIONALS, FALLBACKS, describe, repeated_starts
+from ..alternatives import ALTERNATIVES, CONDITIONALS, FALLBACKS, describe, repeated_starts, step_attributes
 from ..handover import SEQUENCES, follows, handover, holds, leaf_text, ran_before, takes
 from ..porttypes import NUMBER_TYPES
 from .textscan import ANY_TAG, ATTRIBUTE, TokenIndex, open_value
@@ -288,8 +288,7 @@ class RepeatGuard:
         alternative = previous_alternative(text[:offset + opened.start()])
         if alternative is not None and alternative[0] == name:
             # the earlier start's ports but name: the same values so far, and this port the one left
-            earlier = {key: value for key, value in alternative[1] if key != "name"}
-            so_far = {key: value for key, value in written if key != "name"}
+            earlier, so_far = step_attributes(alternative[1]), step_attributes(written)
             same = all(earlier.get(key) == value for key, value in so_far.items())
             if same and set(earlier) - set(so_far) == {port} and earlier[port] in allowed \
                     and refused | {earlier[port]} != allowed:   # never at the cost of the rules above
@@ -411,7 +410,7 @@ def find_repeats(text: str, values) -> list[str]:
                     or _is_copy(policy.fixed, element.tag, list(before.attrib.items())):
                 found.append(f"{leaf_text(element.tag, element.attrib)} repeats its previous sibling")
     for parent, leaf in repeated_starts(document, lambda e: e.tag, _elements, lambda e: dict(e.attrib)):
-        last = [(k, v) for k, v in leaf.attrib.items() if k != "name"][-1:]
+        last = list(step_attributes(leaf.attrib).items())[-1:]
         if last and last[0][1] in policy.values.get(leaf.tag, {}).get(last[0][0], ()):
             found.append(describe(leaf_text(leaf.tag, leaf.attrib), parent.tag))
     return found

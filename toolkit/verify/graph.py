@@ -186,11 +186,7 @@ def check_document(doc: Document, palette: Palette, models: dict, options, main_
             out.extend(_unreachable(node, path, source))
             if setups:
                 out.extend(_out_of_step(node, path, source, setups, before_of))
-            if id(node) in starts:
-                as_written = leaf_text("SubTree", {"ID": node.type_id, **node.port_attributes()}) \
-                    if node.is_subtree else leaf_text(node.type_id, node.port_attributes())
-                out.append(warning("G210", describe(as_written, starts[id(node)]), file=source, line=node.line,
-                                   path=path))
+            out.extend(_repeated_start(node, path, source, starts))
         if count > options.max_nodes:
             out.append(error("G205", f"tree {tree_id!r} has {count} nodes, over the limit of {options.max_nodes}",
                              file=source, line=tree.line))
@@ -207,6 +203,16 @@ def _out_of_step(node: Node, path: str, source: str | None, setups, before_of: d
     if not wrong:
         return ()
     return [warning("G209", f"{wrong} (the palette's set-up pairs)", file=source, line=node.line, path=path)]
+
+
+def _repeated_start(node: Node, path: str, source: str | None, starts: dict) -> Iterable[Diagnostic]:
+    """G210 for a leaf that begins an alternative as the alternative before it began (``starts``:
+    leaf id -> the parent's type, from :func:`repeated_starts`), named as the tree writes it."""
+    if id(node) not in starts:
+        return ()
+    as_written = leaf_text("SubTree", {"ID": node.type_id, **node.port_attributes()}) if node.is_subtree \
+        else leaf_text(node.type_id, node.port_attributes())
+    return [warning("G210", describe(as_written, starts[id(node)]), file=source, line=node.line, path=path)]
 
 
 def _unreachable(node: Node, path: str, source: str | None) -> Iterable[Diagnostic]:
