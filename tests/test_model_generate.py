@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
+import re
 
 import pytest
 
@@ -575,4 +576,25 @@ def test_a_left_out_pick_goes_before_the_place_that_needs_it(model_dir):
     assert [move["leaf"] for move in generator.model_info.get("ordered", [])] == ["Pick"]
     top = etree.fromstring(text.encode()).find("BehaviorTree")[0]
     assert top.tag == "Sequence" and top[0].tag == "Pick", text
+    assert run_task(text, task, 0).success, text
+
+
+def test_a_stated_attempt_count_gets_its_retry(model_dir):
+    """One-shot nav-hard-06 ("at each shelf look up to three times before you decide the box isn't
+    there"): the one-shot adapter writes the two looks without a retry, and the robot gives up on
+    shelf C after one miss. With ``retries`` (the default) the answer is decoded again with a
+    three-attempt retry opened around the first look (the step the count's sentence speaks of; the
+    model alone scores it best around the last drive), the model writes the second one itself, and
+    the tree passes both scenarios."""
+    from toolkit.bench.run import run_task
+
+    task = load_task("nav-hard-06")
+    request = request_for_task(task, shots=1, time_budget_s=BUDGET)
+    plain = get_generator("btgenbot2", retries="false").generate(request).candidates[0].text
+    assert "RetryUntilSuccessful" not in plain, plain
+    generator = get_generator("btgenbot2")
+    text = generator.generate(request).candidates[0].text
+    assert [move["leaf"] for move in generator.model_info.get("retried", [])] == ["DetectObject"]
+    assert re.findall(r'<RetryUntilSuccessful num_attempts="(\d+)">\s*<(\w+)', text) == [("3", "DetectObject")] * 2, text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
     assert run_task(text, task, 0).success, text

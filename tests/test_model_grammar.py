@@ -337,6 +337,12 @@ def test_grounded_number_ports_take_only_the_stated_quantities(compiler):
     assert accepts(compile_ebnf(actions, stated=stated), timeout.format("30000"))
     assert not accepts(compile_ebnf(actions, stated=stated), timeout.format("5000"))
     assert accepts(compile_ebnf(actions), timeout.format("5000"))
+    retry = '<RetryUntilSuccessful num_attempts="{}"><MoveTo location="kitchen"/></RetryUntilSuccessful>'
+    attempts = {"num_attempts": ["3"]}   # "up to three times" (toolkit.generators.attempts)
+    assert accepts(compile_ebnf(actions, stated=attempts), retry.format("3"))
+    assert not accepts(compile_ebnf(actions, stated=attempts), retry.format("4"))
+    assert not accepts(compile_ebnf(actions, stated=attempts), retry.format("30"))
+    assert accepts(compile_ebnf(actions), retry.format("4"))
 
 
 def test_ports_given_together_take_only_their_combinations(compiler):

@@ -81,6 +81,13 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   (its attempts ran out) is not offered ``RetryUntilSuccessful`` again
                   (:func:`spent_retries`): another retry of the same step nests retries
                   and fails the same way; the model has to write some other recovery
+``retries``       ``true`` (default): when the description states an attempt count ("up to three
+                  times", "4 attempts"; :mod:`toolkit.generators.attempts`), a new tree's
+                  ``num_attempts`` takes only the stated counts, and a finished tree that retries
+                  nothing is decoded again with a ``RetryUntilSuccessful`` of that count opened
+                  around the leaf where the model scores it best
+                  (:func:`~toolkit.model.placement.ranked_retries`); ``model_info["retried"]`` says
+                  which; ``false`` turns both off
 ``copy``          ``2`` (default): for a request with a worked example (``--shots 1``), the logit
                   bonus for the tokens that write the element the example's tree has next where
                   the answer stands, while the answer keeps to the example's skeleton
@@ -201,7 +208,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 copy=2.0, place=True, numbers=True, stacks=True, **options):
+                 copy=2.0, place=True, numbers=True, stacks=True, retries=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -222,6 +229,7 @@ class BtgenBot2Generator(Generator):
         self.cover = _flag("cover", cover)
         self.place = _flag("place", place)
         self.retry_once = _flag("retry_once", retry_once)
+        self.retries = _flag("retries", retries)
         self.copy = float(copy)
         if self.copy < 0:
             raise ValueError("copy must be 0 (off) or a positive logit bonus")
@@ -294,6 +302,14 @@ class BtgenBot2Generator(Generator):
 
                 actions = grounded_numbers(request.description, actions)
                 stated = builtin_stated(request.description)
+            attempts = ()
+            if self.retries and not repair:
+                from ..model.placement import ATTEMPTS_PORT
+                from .attempts import stated_attempts
+
+                attempts = stated_attempts(request.description)
+                if attempts:
+                    stated = {**(stated or {}), ATTEMPTS_PORT: [str(count) for count in attempts]}
             together = None
             if self.stacks and not repair:
                 from .stacks import grounded_stacks
@@ -340,6 +356,12 @@ class BtgenBot2Generator(Generator):
                 if require and self.place else []
             wrapped = self._wrap_uncovered(stats, decode, require, temperature) if require else []
             ordered = self._order_setups(stats, decode, require, temperature, after) if after and self.place else []
+            retried = []
+            if attempts and grammar is not None:
+                from .attempts import retry_targets
+
+                retried = self._retry_stated(stats, decode, decoder, prompt_ids, require, temperature, attempts[0],
+                                             retry_targets(request.description, request.actions))
         from .trim import trim_after_coverage
 
         candidates = []
@@ -374,6 +396,8 @@ class BtgenBot2Generator(Generator):
             self.model_info["placed"] = placed
         if ordered:
             self.model_info["ordered"] = ordered
+        if retried:
+            self.model_info["retried"] = retried
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
@@ -457,6 +481,35 @@ class BtgenBot2Generator(Generator):
                               hint=sample.token_ids):
                 moved.append({"sample": i, "leaf": placed_name(leaf), "at": cut})
         return moved
+
+    @classmethod
+    def _retry_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, count: int,
+                      leaves) -> list[dict]:
+        """Give each finished sample that retries nothing (:func:`~toolkit.model.placement.retries_something`)
+        a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` of ``count`` attempts
+        opened around the one of ``leaves`` (:func:`~toolkit.generators.attempts.retry_targets`)
+        where the model scores it best (:func:`~toolkit.model.placement.ranked_retries`); the old
+        answer drafts the new one, and the model writes the leaf's ports and what follows. What was
+        wrapped is returned (sample, leaf, character offset)."""
+        from ..model.placement import placed_name, ranked_retries, retries_something
+
+        wrapped = []
+        for i, sample in enumerate(stats.samples):
+            if not sample.finished or sample.closed or stats.timed_out or retries_something(sample.text):
+                continue
+            t0 = time.perf_counter()
+            ranked = ranked_retries(decoder, prompt_ids, sample.token_ids, leaves, count)
+            scoring = time.perf_counter() - t0
+            for _, point in ranked:
+                kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
+                                      temperature, hint=sample.token_ids, scoring=scoring)
+                if kept is None:
+                    continue  # the grammar takes no retry there (the depth limit): the next best place
+                if kept:
+                    wrapped.append({"sample": i, "leaf": placed_name(point.continuation.split(">", 1)[1]),
+                                    "at": point.cut})
+                break
+        return wrapped
 
     @classmethod
     def _wrap_uncovered(cls, stats, decode, require, temperature: float) -> list[int]:

@@ -8,9 +8,9 @@ the operator said, converted to the port's unit ("30 cm" is ``0.3`` for a port i
 quarter turn" ``1.57`` for one in radians, "once a second" ``1`` for one in hertz), when the
 description says at least one quantity of that kind; a port whose kind the description never
 mentions keeps every number. This is :func:`~toolkit.generators.coverage.grounded_actions` for
-numbers. Counts (attempts, cycles, retries) are left alone: "try again up to three times" is
-three attempts to some and four to others, and a count is often implied rather than said
-("until it's full, it holds four").
+numbers. Counts are not quantities with a unit: an attempt count ("try again up to three times")
+is read by :mod:`toolkit.generators.attempts`, and cycles and retry rounds are left alone (a count
+is often implied rather than said: "until it's full, it holds four").
 
 The reader works on the description text alone, like the rest of the grounding: a quantity is a
 number (digits, or a word such as "two", "a", "half a") followed by a unit word, or one of

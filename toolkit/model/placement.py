@@ -80,6 +80,52 @@ def insertion_points(text: str, name: str) -> list[Insertion]:
     return points
 
 
+#: the decorator a stated attempt count asks for, and its count port
+RETRY, ATTEMPTS_PORT = "RetryUntilSuccessful", "num_attempts"
+#: a tree that already retries something: a retry decorator or Nav2's recovery control
+_RETRYING = re.compile(r"<(?:RetryUntilSuccessful|RecoveryNode)[\s/>]")
+
+
+def retries_something(text: str) -> bool:
+    """Does ``text`` hold a retry already (``RetryUntilSuccessful`` or ``RecoveryNode``)?"""
+    return bool(_RETRYING.search(text))
+
+
+def retry_points(text: str, leaves, count: int) -> list[Insertion]:
+    """The places in ``text`` (a finished answer) where a ``RetryUntilSuccessful`` of ``count``
+    attempts could open around a leaf: before each self-closing element of one of ``leaves`` (the
+    offered actions and conditions) inside the main tree's top node, at its indentation, the leaf's
+    own tag going on one level deeper. What follows the tag's name (the leaf's ports, the closing
+    of the retry) is left to the model."""
+    points: list[Insertion] = []
+    for match in _NEXT_LINE.finditer(text):
+        line_break, opener, name = match.groups()
+        cut = match.start() + 1
+        if opener != "<" or name not in leaves or not _inside_top(text[:cut]):
+            continue
+        end = text.find(">", match.end())
+        if end < 0 or text[end - 1] != "/":
+            continue  # a leaf written as a pair, or cut off
+        indent = line_break[1:]
+        points.append(Insertion(cut, f'\n{indent}<{RETRY} {ATTEMPTS_PORT}="{count}">\n{indent}  <{name}'))
+    return points
+
+
+def ranked_retries(decoder, prompt_ids: list[int], row: list[int], leaves, count: int) -> list[tuple[float, Insertion]]:
+    """The :func:`retry_points` of the answer ``row`` (token ids), with the model's scores for each
+    continuation (:meth:`~toolkit.model.decode.Decoder.continuation_scores`: the retry's opening and
+    the leaf's tag), best first."""
+    tokenizer = decoder.tokenizer
+    text = tokenizer.decode(row, skip_special_tokens=True)
+    boundaries = token_boundaries(tokenizer, row)
+    points = [p for p in retry_points(text, leaves, count) if p.cut in boundaries]
+    if not points:
+        return []
+    cuts = [(boundaries[p.cut], tokenizer(p.continuation, add_special_tokens=False)["input_ids"]) for p in points]
+    scores = decoder.continuation_scores(prompt_ids, row, cuts)
+    return sorted(zip(scores, points), key=lambda item: (-item[0], item[1].cut))
+
+
 def token_boundaries(tokenizer, row: list[int]) -> dict[int, int]:
     """``{character offset: token count}`` for every token boundary of ``row``'s decoded text."""
     offsets = {0: 0}
