@@ -12,9 +12,9 @@ import pytest
 from hypothesis import given, strategies as st
 
 from toolkit.generators import request_for_task
-from toolkit.generators.attempts import retry_targets, stated_attempts
+from toolkit.generators.attempts import retries_something, retry_targets, stated_attempts
 from toolkit.generators.prompt import parse_alpaca_input
-from toolkit.model.placement import retries_something, retry_points
+from toolkit.model.placement import retry_points
 from toolkit.sim.task import load_task
 
 WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}

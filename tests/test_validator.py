@@ -305,7 +305,7 @@ def test_no_benchmark_reference_tree_has_a_number_its_task_does_not_state():
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
         report = validate_text(task.reference_path().read_text(), palette,
                                options=ValidationOptions(actions=set(task.actions), description=task.description))
-        assert report.valid and not {"V122", "V123", "G209"} & set(report.codes()), \
+        assert report.valid and not {"V122", "V123", "V124", "G209"} & set(report.codes()), \
             (path.stem, [d.format() for d in report.diagnostics])
 
 
@@ -325,6 +325,31 @@ def test_a_stack_the_description_does_not_state_is_a_warning():
         assert validate_text(tree(body), palette, options=ValidationOptions(description=words)).warnings == []
     other = "Put the small red cube in the red bin."   # states no stacking: nothing to compare with
     assert validate_text(upside_down, palette, options=ValidationOptions(description=other)).warnings == []
+
+
+def test_a_retry_the_description_does_not_state_is_a_warning():
+    """V124: "try again, up to three times" and a tree that retries nothing (at the main tree) or
+    retries five times (at the retry); the stated count, a recovery node, a pointer, or a
+    description that states no count draw nothing."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("tabletop_manipulator")
+    words = "Put the small red cube in the red bin; when a grasp slips, try again, up to three times."
+    plain = tree('<Pick object="red_small"/>\n<Place object="red_small" target="bin_red"/>')
+    [warning] = validate_text(plain, palette, options=ValidationOptions(description=words)).warnings
+    assert (warning.code, warning.line, warning.path) == ("V124", 2, "Main")
+    assert "states 3 attempts" in warning.message and 'num_attempts="3"' in warning.hint
+    retry = '<RetryUntilSuccessful num_attempts="{}">\n<Pick object="red_small"/>\n</RetryUntilSuccessful>'
+    five = tree(retry.format("5") + '\n<Place object="red_small" target="bin_red"/>')
+    [warning] = validate_text(five, palette, options=ValidationOptions(description=words)).warnings
+    assert warning.code == "V124" and warning.path.endswith("/RetryUntilSuccessful")
+    assert "num_attempts='5'" in warning.message and "states 3 attempts" in warning.message
+    for body in (retry.format("3"), retry.format("{tries}")):
+        options = ValidationOptions(description=words, blackboard_keys=frozenset({"tries"}))
+        assert validate_text(tree(body), palette, options=options).warnings == []
+    for description in (None, "Put the small red cube in the red bin."):
+        assert validate_text(plain, palette, options=ValidationOptions(description=description)).warnings == []
+        assert validate_text(five, palette, options=ValidationOptions(description=description)).warnings == []
 
 
 def test_a_step_out_of_step_with_its_set_up_is_a_warning():

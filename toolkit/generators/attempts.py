@@ -2,9 +2,9 @@
 
 An operator who says how many times a step may be tried asks for a retry, and BT.CPP's way of
 saying it is ``<RetryUntilSuccessful num_attempts="N">`` around that step. In the training split,
-1,598 of the 1,599 descriptions that state an attempt count this way have a
-``RetryUntilSuccessful`` or a ``RecoveryNode`` in their tree, and nearly all of their retries take
-the stated count; five of the benchmark's descriptions state one ("look up to three times before
+1,666 of the 1,667 descriptions that state an attempt count this way have a
+``RetryUntilSuccessful`` or a ``RecoveryNode`` in their tree (the other says "repeat the process up
+to 10 times" and repeats it), and every ``RetryUntilSuccessful`` among them takes a stated count; five of the benchmark's descriptions state one ("look up to three times before
 you decide it's gone"), and each of their reference trees retries with that count. The small model
 often writes the steps and leaves the retry out (``nav-hard-06``'s one-shot answer is its reference
 tree without the two retries), so the generator puts one in where the model itself expects it
@@ -15,7 +15,8 @@ speaks of (:func:`retry_targets`): left to itself, the model scores a retry best
 Only phrasings that count tries are read: "up to N times", "N attempts", "up to N tries", "no
 more than N goes". "N times" alone ("do this three times", "three times in a row") repeats a
 step rather than retrying it, and "at most twice" is as often a recovery round's count; neither
-is read.
+is read. "Repeat the look up to three times" is a retry in the training data, and so "repeat" next
+to a count of tries is read as one.
 """
 
 from __future__ import annotations
@@ -24,6 +25,12 @@ import re
 from typing import Sequence
 
 from .quantities import _WORDS
+
+#: the decorator a stated attempt count asks for, and its count port
+RETRY, ATTEMPTS_PORT = "RetryUntilSuccessful", "num_attempts"
+#: the nodes that retry something: the retry decorator and Nav2's recovery control
+RETRYING = frozenset({RETRY, "RecoveryNode"})
+_RETRYING = re.compile(r"<(?:" + "|".join(sorted(RETRYING)) + r")[\s/>]")
 
 #: the count words an attempt count is said with (no "a", "half a")
 _COUNT_WORDS = {word: int(value) for word, value in _WORDS.items()
@@ -36,6 +43,11 @@ _ATTEMPTS = (
     re.compile(r"\bat most " + _COUNT + r" (?:attempts|tries|goes)\b", re.I),
     re.compile(r"(?<!\bup to )(?<!\bthan )(?<!\bmost )\b" + _COUNT + r" (?:attempts|tries)\b", re.I),
 )
+
+
+def retries_something(text: str) -> bool:
+    """Does the tree ``text`` hold a retry already (one of :data:`RETRYING`)?"""
+    return bool(_RETRYING.search(text))
 
 
 def stated_attempts(description: str) -> tuple[int, ...]:

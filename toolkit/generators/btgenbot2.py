@@ -304,8 +304,7 @@ class BtgenBot2Generator(Generator):
                 stated = builtin_stated(request.description)
             attempts = ()
             if self.retries and not repair:
-                from ..model.placement import ATTEMPTS_PORT
-                from .attempts import stated_attempts
+                from .attempts import ATTEMPTS_PORT, stated_attempts
 
                 attempts = stated_attempts(request.description)
                 if attempts:
@@ -485,13 +484,14 @@ class BtgenBot2Generator(Generator):
     @classmethod
     def _retry_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, count: int,
                       leaves) -> list[dict]:
-        """Give each finished sample that retries nothing (:func:`~toolkit.model.placement.retries_something`)
+        """Give each finished sample that retries nothing (:func:`~toolkit.generators.attempts.retries_something`)
         a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` of ``count`` attempts
         opened around the one of ``leaves`` (:func:`~toolkit.generators.attempts.retry_targets`)
         where the model scores it best (:func:`~toolkit.model.placement.ranked_retries`); the old
         answer drafts the new one, and the model writes the leaf's ports and what follows. What was
         wrapped is returned (sample, leaf, character offset)."""
-        from ..model.placement import placed_name, ranked_retries, retries_something
+        from ..model.placement import placed_name, ranked_retries
+        from .attempts import retries_something
 
         wrapped = []
         for i, sample in enumerate(stats.samples):

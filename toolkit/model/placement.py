@@ -29,6 +29,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from ..generators.attempts import ATTEMPTS_PORT, RETRY
 from .cover import FRAME
 from .grammar import open_elements
 
@@ -78,17 +79,6 @@ def insertion_points(text: str, name: str) -> list[Insertion]:
     if end and text[end - 1] == ">" and _inside_top(text[:end]):
         points.append(Insertion(end, "\n" + _indent_of_line_before(text, end) + "<" + name, at_end=True))
     return points
-
-
-#: the decorator a stated attempt count asks for, and its count port
-RETRY, ATTEMPTS_PORT = "RetryUntilSuccessful", "num_attempts"
-#: a tree that already retries something: a retry decorator or Nav2's recovery control
-_RETRYING = re.compile(r"<(?:RetryUntilSuccessful|RecoveryNode)[\s/>]")
-
-
-def retries_something(text: str) -> bool:
-    """Does ``text`` hold a retry already (``RetryUntilSuccessful`` or ``RecoveryNode``)?"""
-    return bool(_RETRYING.search(text))
 
 
 def retry_points(text: str, leaves, count: int) -> list[Insertion]:

@@ -95,6 +95,7 @@ class _Checker:
         self.models = {**doc.models}
         self._stated = None   # the description's quantities, read on first need (V122)
         self._stacks = None   # the description's stacking, read on first need (V123)
+        self._attempts = None  # the description's attempt counts, read on first need (V124)
 
     # -- helpers --------------------------------------------------------------
     def err(self, code: str, message: str, line: int | None, path: str | None = None, hint: str | None = None):
@@ -135,6 +136,8 @@ class _Checker:
                 self.check_subtree_nodes(child, tree.id or "BehaviorTree")
         self.check_main_tree()
         self.check_subtree_graph()
+        if self.options.description:
+            self.check_retry_stated()
         if self.options.graph_checks and not any(d.is_error for d in self.out):
             self.out.extend(graph.check_document(doc, self.palette, self.models, self.options,
                                                  self.main_tree_id()))
@@ -279,6 +282,7 @@ class _Checker:
                     self.check_stated_number(type_id, port, model.builtin, value, node, path)
         if self.options.description:
             self.check_stated_stack(model, node, path)
+            self.check_stated_attempts(model, node, path)
         for port in model.ports.values():
             if port.required and port.is_input and port.default is None and port.name not in node.attributes:
                 self.err("V103", f"{type_id} needs the port {port.name!r}", node.line, path,
@@ -335,6 +339,41 @@ class _Checker:
             stated = ", ".join(f"{u} on {l}" for u, l in self._stacks)
             self.warn("V123", f"{STACK} puts {upper} on {lower}, but the description states {stated}",
                       node.line, path, hint=CODES_HINT["V123"])
+
+    def stated_attempts(self) -> tuple[int, ...]:
+        """The attempt counts the description states (:func:`~toolkit.generators.attempts.stated_attempts`),
+        read once per document."""
+        if self._attempts is None:
+            from ..generators.attempts import stated_attempts
+
+            self._attempts = stated_attempts(self.options.description or "")
+        return self._attempts
+
+    def check_stated_attempts(self, model: NodeModel, node: Node, path: str) -> None:
+        """A retry whose count is none of the attempt counts the description states, when it states
+        any (V124, a warning: "up to three times" and ``num_attempts="5"``)."""
+        from ..generators.attempts import ATTEMPTS_PORT, RETRY
+
+        value = node.attributes.get(ATTEMPTS_PORT, "")
+        counts = self.stated_attempts() if model.name == RETRY and value.isdigit() else ()
+        if counts and int(value) not in counts:
+            stated = " or ".join(map(str, counts))
+            self.warn("V124", f"{RETRY}.{ATTEMPTS_PORT}={value!r}, but the description states {stated} attempts",
+                      node.line, path, hint=CODES_HINT["V124"])
+
+    def check_retry_stated(self) -> None:
+        """A document that retries nothing although the description states an attempt count (V124,
+        a warning at the main tree: "look up to three times" and no ``RetryUntilSuccessful``)."""
+        from ..generators.attempts import RETRY, RETRYING
+
+        counts = self.stated_attempts()
+        if not counts or any(node.type_id in RETRYING for node, _ in self.doc.walk()):
+            return
+        main = next((t for t in self.doc.trees if t.id == self.main_tree_id()), self.doc.trees[0] if self.doc.trees else None)
+        stated = " or ".join(map(str, counts))
+        self.warn("V124", f"the description states {stated} attempts, but the tree retries nothing",
+                  main.line if main is not None else self.doc.line, main.id if main is not None else None,
+                  hint=f"wrap the step the task lets try again in <{RETRY} num_attempts=\"{counts[0]}\">")
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
         """A port with a unit left out, whose default is none of the quantities the description
