@@ -27,11 +27,17 @@ WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
     ("move goal; if it fails, try again, 5 attempts at most", (5,)),
     ("no more than four goes at the door, then up to 2 tries at the window", (4, 2)),
     ("Up to 10 tries, and up to ten tries again", (10,)),
+    ("repeat the look up to three times", (3,)),   # a retry in the training data
     ("plan again, at most twice", ()),           # as often a recovery round's count
+    ("plan again, at most 3 times", ()),
     ("repeat this three times: move, then wait", ()),   # a repetition, not a retry
     ("walk the patrol three times in a row", ()),
-    ("up to one attempt", ()),                   # one attempt is no retry
+    ("up to 1 attempts", ()), ("0 tries", ()),   # one attempt is no retry
     ("box 3 is on shelf 2", ()),
+    # the end of a longer number or of a range, and multipliers, are no count
+    ("twenty-five attempts", ()), ("up to twenty five attempts", ()), ("up to 1,500 attempts", ()),
+    ("2.5 attempts", ()), ("try 3-4 attempts", ()), ("up to 2 or 3 attempts", ()),
+    ("between 2 and 4 attempts", ()), ("drive up to 5 times faster", ()), ("wait up to 3 times as long", ()),
 ])
 def test_attempt_counts_are_read_where_tries_are_counted(text, counts):
     assert stated_attempts(text) == counts
@@ -55,20 +61,30 @@ def test_a_count_is_about_the_step_its_sentence_speaks_of(task, expected):
     palette description shares the most words with the count's sentence ("look" and DetectObject's
     "Look for an object", "a grasp slips" and Pick's "grasp it ... slips")."""
     request = request_for_task(load_task(task))
-    assert retry_targets(request.description, request.actions) == expected
+    targets = retry_targets(request.description, request.actions)
+    assert set(targets) == expected and set(targets.values()) <= {3}
     reference = load_task(task).reference_path().read_text(encoding="utf-8")
     wrapped = set(re.findall(r'<RetryUntilSuccessful num_attempts="\d+">\s*<(\w+)', reference))
     assert wrapped == expected
 
 
-def test_a_count_whose_sentence_shares_no_word_leaves_every_step_to_the_model():
+def test_each_count_goes_with_the_steps_its_own_sentence_speaks_of():
+    """A sentence that shares no word with any step (its words all stop words or counts) leaves
+    every offered leaf to the model; two counts in two sentences each go with their own steps,
+    and word forms meet ("moving" and MoveTo's "move", "slipped" and Pick's "slips")."""
     from toolkit.generators import ActionSpec
 
     actions = [ActionSpec("MoveTo", description="Drive to a named place."),
                ActionSpec("IsDoorOpen", "condition", description="SUCCESS when the door is open."),
+               ActionSpec("Pick", description="Grasp the object and lift it; FAILURE if it slips."),
                ActionSpec("Fallback", "control")]
-    assert retry_targets("Up to three times.", actions) == {"MoveTo", "IsDoorOpen"}
-    assert retry_targets("Drive to the kitchen.", actions) == set()
+    leaves = {"MoveTo", "IsDoorOpen", "Pick"}
+    for said in ("Up to three times.", "Try it again up to 3 times.", "Go. Then up to 4 attempts."):
+        targets = retry_targets(said, actions)
+        assert set(targets) == leaves and len(set(targets.values())) == 1, said
+    assert retry_targets("Drive to the kitchen.", actions) == {}
+    assert retry_targets("If the grasp slipped, try it up to 3 times. When moving fails, up to 5 attempts.",
+                         actions) == {"Pick": 3, "MoveTo": 5}
 
 
 def test_every_benchmark_task_stating_a_count_retries_with_it_in_its_reference():
@@ -119,16 +135,19 @@ NAV_HARD_06 = """<root BTCPP_format="4">
 
 
 def test_a_retry_can_open_before_each_self_closing_leaf_it_is_about():
-    points = retry_points(NAV_HARD_06, {"DetectObject", "IsObjectAt"}, 3)
-    assert [NAV_HARD_06[p.cut:].split("\n", 2)[1].strip()[:13] for p in points] == ["<DetectObject"] * 2
-    for point in points:
-        assert point.continuation.startswith("\n" + " " * (len(point.continuation) - len(point.continuation.lstrip("\n ")) - 1))
-        opening, leaf = point.continuation.strip("\n").split("\n")
-        assert opening.strip() == '<RetryUntilSuccessful num_attempts="3">'
-        assert leaf == opening[:len(opening) - len(opening.lstrip())] + "  <DetectObject"
-        assert NAV_HARD_06[:point.cut].endswith(">")
-    assert retry_points(NAV_HARD_06, {"MoveTo"}, 2)[0].continuation.endswith("  <MoveTo")
-    assert retry_points(NAV_HARD_06, {"GoToDock"}, 3) == []
+    """Before each self-closing DetectObject, at that leaf's own indentation, with the leaf one
+    level deeper; not before a leaf written as a pair (IsObjectAt) or one no count is about."""
+    points = retry_points(NAV_HARD_06, {"DetectObject": 3, "IsObjectAt": 3})
+    lines = NAV_HARD_06.split("\n")
+    looks = [line for line in lines if "<DetectObject" in line]
+    assert len(points) == len(looks) == 2
+    for point, look in zip(points, looks):
+        indent = look[:len(look) - len(look.lstrip())]
+        assert NAV_HARD_06[:point.cut].endswith(">") and NAV_HARD_06[point.cut:].startswith("\n" + look)
+        assert point.continuation == f'\n{indent}<RetryUntilSuccessful num_attempts="3">\n{indent}  <DetectObject'
+    assert retry_points(NAV_HARD_06, {"MoveTo": 2})[0].continuation.split("\n")[1].strip() == \
+        '<RetryUntilSuccessful num_attempts="2">'
+    assert retry_points(NAV_HARD_06, {"GoToDock": 3}) == []
     assert not retries_something(NAV_HARD_06)
     assert retries_something(NAV_HARD_06.replace("<Fallback>", '<RecoveryNode number_of_retries="2">'))
 

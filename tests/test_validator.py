@@ -346,7 +346,13 @@ def test_a_retry_the_description_does_not_state_is_a_warning():
     assert "num_attempts='5'" in warning.message and "states 3 attempts" in warning.message
     for body in (retry.format("3"), retry.format("{tries}")):
         options = ValidationOptions(description=words, blackboard_keys=frozenset({"tries"}))
-        assert validate_text(tree(body), palette, options=options).warnings == []
+        report = validate_text(tree(body), palette, options=options)
+        assert report.valid and report.warnings == []
+    recovery = tree('<RecoveryNode number_of_retries="2">\n<MoveTo location="dock"/>\n<ClearEntireCostmap/>\n'
+                    '</RecoveryNode>')
+    drive = "Drive to the dock; if the way is blocked, clear the costmap and try again, up to three times."
+    report = validate_text(recovery, find_palette("mobile_base"), options=ValidationOptions(description=drive))
+    assert report.valid and report.warnings == []
     for description in (None, "Put the small red cube in the red bin."):
         assert validate_text(plain, palette, options=ValidationOptions(description=description)).warnings == []
         assert validate_text(five, palette, options=ValidationOptions(description=description)).warnings == []

@@ -359,7 +359,7 @@ class BtgenBot2Generator(Generator):
             if attempts and grammar is not None:
                 from .attempts import retry_targets
 
-                retried = self._retry_stated(stats, decode, decoder, prompt_ids, require, temperature, attempts[0],
+                retried = self._retry_stated(stats, decode, decoder, prompt_ids, require, temperature,
                                              retry_targets(request.description, request.actions))
         from .trim import trim_after_coverage
 
@@ -482,14 +482,13 @@ class BtgenBot2Generator(Generator):
         return moved
 
     @classmethod
-    def _retry_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, count: int,
-                      leaves) -> list[dict]:
+    def _retry_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, targets) -> list[dict]:
         """Give each finished sample that retries nothing (:func:`~toolkit.generators.attempts.retries_something`)
-        a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` of ``count`` attempts
-        opened around the one of ``leaves`` (:func:`~toolkit.generators.attempts.retry_targets`)
-        where the model scores it best (:func:`~toolkit.model.placement.ranked_retries`); the old
-        answer drafts the new one, and the model writes the leaf's ports and what follows. What was
-        wrapped is returned (sample, leaf, character offset)."""
+        a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` opened around the one of
+        ``targets`` (leaf -> stated count, :func:`~toolkit.generators.attempts.retry_targets`)
+        where the model scores it best (:func:`~toolkit.model.placement.ranked_retries`), with that
+        leaf's count; the old answer drafts the new one, and the model writes the leaf's ports and
+        what follows. What was wrapped is returned (sample, leaf, character offset)."""
         from ..model.placement import placed_name, ranked_retries
         from .attempts import retries_something
 
@@ -498,7 +497,7 @@ class BtgenBot2Generator(Generator):
             if not sample.finished or sample.closed or stats.timed_out or retries_something(sample.text):
                 continue
             t0 = time.perf_counter()
-            ranked = ranked_retries(decoder, prompt_ids, sample.token_ids, leaves, count)
+            ranked = ranked_retries(decoder, prompt_ids, sample.token_ids, targets)
             scoring = time.perf_counter() - t0
             for _, point in ranked:
                 kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,

@@ -81,34 +81,34 @@ def insertion_points(text: str, name: str) -> list[Insertion]:
     return points
 
 
-def retry_points(text: str, leaves, count: int) -> list[Insertion]:
-    """The places in ``text`` (a finished answer) where a ``RetryUntilSuccessful`` of ``count``
-    attempts could open around a leaf: before each self-closing element of one of ``leaves`` (the
-    offered actions and conditions) inside the main tree's top node, at its indentation, the leaf's
-    own tag going on one level deeper. What follows the tag's name (the leaf's ports, the closing
-    of the retry) is left to the model."""
+def retry_points(text: str, targets) -> list[Insertion]:
+    """The places in ``text`` (a finished answer) where a ``RetryUntilSuccessful`` could open
+    around a leaf: before each self-closing element of one of ``targets`` (leaf name -> its stated
+    count, :func:`~toolkit.generators.attempts.retry_targets`) inside the main tree's top node, at
+    its indentation, with that count, the leaf's own tag going on one level deeper. What follows
+    the tag's name (the leaf's ports, the closing of the retry) is left to the model."""
     points: list[Insertion] = []
     for match in _NEXT_LINE.finditer(text):
         line_break, opener, name = match.groups()
         cut = match.start() + 1
-        if opener != "<" or name not in leaves or not _inside_top(text[:cut]):
+        if opener != "<" or name not in targets or not _inside_top(text[:cut]):
             continue
         end = text.find(">", match.end())
         if end < 0 or text[end - 1] != "/":
             continue  # a leaf written as a pair, or cut off
         indent = line_break[1:]
-        points.append(Insertion(cut, f'\n{indent}<{RETRY} {ATTEMPTS_PORT}="{count}">\n{indent}  <{name}'))
+        points.append(Insertion(cut, f'\n{indent}<{RETRY} {ATTEMPTS_PORT}="{targets[name]}">\n{indent}  <{name}'))
     return points
 
 
-def ranked_retries(decoder, prompt_ids: list[int], row: list[int], leaves, count: int) -> list[tuple[float, Insertion]]:
-    """The :func:`retry_points` of the answer ``row`` (token ids), with the model's scores for each
-    continuation (:meth:`~toolkit.model.decode.Decoder.continuation_scores`: the retry's opening and
-    the leaf's tag), best first."""
+def ranked_retries(decoder, prompt_ids: list[int], row: list[int], targets) -> list[tuple[float, Insertion]]:
+    """The :func:`retry_points` of the answer ``row`` (token ids) for ``targets``, with the model's
+    scores for each continuation (:meth:`~toolkit.model.decode.Decoder.continuation_scores`: the
+    retry's opening and the leaf's tag), best first."""
     tokenizer = decoder.tokenizer
     text = tokenizer.decode(row, skip_special_tokens=True)
     boundaries = token_boundaries(tokenizer, row)
-    points = [p for p in retry_points(text, leaves, count) if p.cut in boundaries]
+    points = [p for p in retry_points(text, targets) if p.cut in boundaries]
     if not points:
         return []
     cuts = [(boundaries[p.cut], tokenizer(p.continuation, add_special_tokens=False)["input_ids"]) for p in points]

@@ -472,7 +472,9 @@ def check_records(records: Iterable[dict]) -> list[str]:
     no number on a port with a unit may differ from what its description states (V122): a model
     trained on "below 30%" next to ``min_battery="0.2"`` would learn to invent numbers, no
     Stack may differ from the stacking it states (V123), and no step may be out of step with its
-    set-up (G209: a second Pick while the first cube is held)."""
+    set-up (G209: a second Pick while the first cube is held). A missing retry (V124) is not a
+    problem here: one record of the training split says "repeat the process up to 10 times" and
+    repeats it, as it should."""
     from ..generators.prompt import parse_alpaca_input
 
     problems = []

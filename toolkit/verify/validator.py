@@ -363,16 +363,17 @@ class _Checker:
 
     def check_retry_stated(self) -> None:
         """A document that retries nothing although the description states an attempt count (V124,
-        a warning at the main tree: "look up to three times" and no ``RetryUntilSuccessful``)."""
+        a warning at the main tree: "look up to three times" and no ``RetryUntilSuccessful`` in any
+        of its trees)."""
         from ..generators.attempts import RETRY, RETRYING
 
         counts = self.stated_attempts()
-        if not counts or any(node.type_id in RETRYING for node, _ in self.doc.walk()):
+        if not counts or not self.doc.trees or any(node.type_id in RETRYING for node, _ in self.doc.walk()):
             return
-        main = next((t for t in self.doc.trees if t.id == self.main_tree_id()), self.doc.trees[0] if self.doc.trees else None)
+        main = next((t for t in self.doc.trees if t.id == self.main_tree_id()), self.doc.trees[0])
         stated = " or ".join(map(str, counts))
         self.warn("V124", f"the description states {stated} attempts, but the tree retries nothing",
-                  main.line if main is not None else self.doc.line, main.id if main is not None else None,
+                  main.line, main.id or "BehaviorTree",
                   hint=f"wrap the step the task lets try again in <{RETRY} num_attempts=\"{counts[0]}\">")
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
