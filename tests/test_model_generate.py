@@ -598,3 +598,23 @@ def test_a_stated_attempt_count_gets_its_retry(model_dir):
     assert re.findall(r'<RetryUntilSuccessful num_attempts="(\d+)">\s*<(\w+)', text) == [("3", "DetectObject")] * 2, text
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
     assert run_task(text, task, 0).success, text
+
+
+def test_a_stated_stacking_left_out_is_built_bottom_up(model_dir):
+    """One-shot manip-medium-04 ("the large yellow cube at the bottom, the medium green cube in
+    the middle and the small red cube on top"): the one-shot adapter places the yellow cube and
+    then stacks red on green twice, never putting green on yellow. With ``stacks`` (the default)
+    the answer is decoded again with green's Pick and Stack where the model scores them best,
+    after the base is placed and before red goes on green, and the tower stands."""
+    from toolkit.bench.run import run_task
+
+    task = load_task("manip-medium-04")
+    request = request_for_task(task, shots=1, time_budget_s=BUDGET)
+    generator = get_generator("btgenbot2")
+    text = generator.generate(request).candidates[0].text
+    assert [(s["object"], s["on"]) for s in generator.model_info.get("stacked", [])] == \
+        [("green_medium", "yellow_large")]
+    stacks = re.findall(r'<Stack object="(\w+)" on="(\w+)"', text)
+    assert stacks[:2] == [("green_medium", "yellow_large"), ("red_small", "green_medium")], text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+    assert run_task(text, task, 0).success, text

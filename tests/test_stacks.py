@@ -170,3 +170,63 @@ def test_stack_grounding_narrows_the_ports_and_keeps_the_base_in_place():
     # nothing stated, nothing changed
     unchanged, together = grounded_stacks("Put the small red cube in the red bin.", tabletop_actions())
     assert together == {} and [a.ports for a in unchanged] == [a.ports for a in tabletop_actions()]
+
+
+def test_every_stated_stacking_is_built_in_the_data_and_in_the_references():
+    """README "Stacks as the operator says them": every record of the committed data whose
+    description states a stacking (457) stacks each stated pair somewhere in its tree, and so does
+    every benchmark reference tree; a tree that leaves one out is decoded again with it."""
+    records = 0
+    for name in ("train.jsonl", "test.jsonl"):
+        for line in (ROOT / "datasets" / "btgen-synth" / name).open(encoding="utf-8"):
+            record = json.loads(line)
+            if "Stack" not in record["input"]:
+                continue
+            description, _ = parse_alpaca_input(record["input"])
+            _, together = grounded_stacks(description, tabletop_actions())
+            stated = {(c["object"], c["on"]) for c in together.get("Stack", ())}
+            if stated:
+                records += 1
+                assert stated <= set(re.findall(r'<Stack object="([^"{]+)" on="([^"{]+)"', record["output"])), \
+                    record["id"]
+    assert records == 457
+    for task_id in manipulation_tasks():
+        task = load_task(task_id)
+        request = request_for_task(task)
+        _, together = grounded_stacks(request.description, request.actions)
+        reference = (ROOT / "specs" / "tasks" / task.reference).read_text(encoding="utf-8")
+        built = set(re.findall(r'<Stack object="([^"{]+)" on="([^"{]+)"', reference))
+        assert {(c["object"], c["on"]) for c in together.get("Stack", ())} <= built, task_id
+
+
+#: manip-medium-04 one-shot, session 27: the middle cube of the tower left out, the top one stacked twice
+TOWER = """<root BTCPP_format="4">
+  <BehaviorTree ID="MainTree">
+    <Sequence>
+      <Pick object="yellow_large"/>
+      <Place object="yellow_large" target="zone_b"/>
+      <Pick object="red_small"/>
+      <Stack object="red_small" on="green_medium"/>
+      <Fallback>
+        <IsHolding/>
+        <MoveArmTo pose="home"/>
+      </Fallback>
+    </Sequence>
+  </BehaviorTree>
+</root>"""
+
+
+def test_a_left_out_stacking_goes_bottom_up_between_the_steps_of_a_sequence():
+    """green on yellow: anywhere before the stack that puts red on green (yellow is placed, not
+    stacked), but not right after a Pick (the hand is full) and never inside the Fallback (another
+    alternative, not a step); blue on red only after red is on green."""
+    from toolkit.model.placement import stack_points
+
+    points = stack_points(TOWER, "green_medium", "yellow_large")
+    before = [TOWER[p.cut:].split("\n", 2)[1].strip() for p in points]
+    assert before == ['<Pick object="yellow_large"/>', '<Pick object="red_small"/>']   # never with a cube held
+    assert points[-1].continuation == ('\n      <Pick object="green_medium"/>'
+                                       '\n      <Stack object="green_medium" on="yellow_large"/>')
+    # blue on red: only after red is on green
+    later = stack_points(TOWER, "blue_small", "red_small")
+    assert [TOWER[p.cut:].split("\n", 2)[1].strip() for p in later] == ["<Fallback>", "</Sequence>"]

@@ -9,7 +9,8 @@ Five of the benchmark's descriptions state one ("look up to three times before y
 gone"), and each of their reference trees retries with that count. The small model often writes
 the steps and leaves the retry out (``nav-hard-06``'s one-shot answer is its reference tree
 without the two retries), so the generator puts one in where the model itself expects it
-(:func:`toolkit.model.placement.ranked_retries`), around a step that the sentence stating the count
+(:func:`toolkit.model.placement.retry_points`, scored by
+:func:`~toolkit.model.placement.ranked_points`), around a step that the sentence stating the count
 speaks of (:func:`retry_targets`): left to itself, the model scores a retry best around the last
 ``MoveTo`` of "at each shelf look up to three times".
 

@@ -58,9 +58,12 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   counts, unit-less ports and repairs keep every number; ``false`` turns it off
 ``stacks``        ``true`` (default): when the description states which cube goes on which ("the
                   large red cube at the bottom, the medium green cube on it", "put A on top of
-                  B"), a new tree's ``Stack`` may write only those (object, on) pairs, and with
+                  B"), a new tree's ``Stack`` may write only those (object, on) pairs, with
                   no place named, ``Pick`` is not offered a tower's base that stays where it is
-                  (:mod:`toolkit.generators.stacks`); ``false`` turns it off
+                  (:mod:`toolkit.generators.stacks`), and a finished tree that leaves out a stated
+                  pair is decoded again with its ``Pick`` and ``Stack`` written where the model
+                  scores them best, bottom up (:func:`~toolkit.model.placement.stack_points`;
+                  ``model_info["stacked"]``); ``false`` turns it off
 ``trim``          ``true`` (default): once the top sequence of a new tree has used every place and
                   object the description names (as often as it names them), later children that
                   go to a world value are dropped (:mod:`toolkit.generators.trim`; not when the
@@ -86,7 +89,7 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   ``num_attempts`` takes only the stated counts, and a finished tree that retries
                   nothing is decoded again with a ``RetryUntilSuccessful`` of that count opened
                   around the leaf where the model scores it best
-                  (:func:`~toolkit.model.placement.ranked_retries`); ``model_info["retried"]`` says
+                  (:func:`~toolkit.model.placement.retry_points`); ``model_info["retried"]`` says
                   which; ``false`` turns both off
 ``copy``          ``2`` (default): for a request with a worked example (``--shots 1``), the logit
                   bonus for the tokens that write the element the example's tree has next where
@@ -361,6 +364,8 @@ class BtgenBot2Generator(Generator):
 
                 retried = self._retry_stated(stats, decode, decoder, prompt_ids, require, temperature,
                                              retry_targets(request.description, request.actions))
+            stacked = self._stack_stated(stats, decode, decoder, prompt_ids, require, temperature, together) \
+                if together and grammar is not None else []
         from .trim import trim_after_coverage
 
         candidates = []
@@ -397,6 +402,8 @@ class BtgenBot2Generator(Generator):
             self.model_info["ordered"] = ordered
         if retried:
             self.model_info["retried"] = retried
+        if stacked:
+            self.model_info["stacked"] = stacked
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
@@ -486,10 +493,10 @@ class BtgenBot2Generator(Generator):
         """Give each finished sample that retries nothing (:func:`~toolkit.generators.attempts.retries_something`)
         a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` opened around the one of
         ``targets`` (leaf -> stated count, :func:`~toolkit.generators.attempts.retry_targets`)
-        where the model scores it best (:func:`~toolkit.model.placement.ranked_retries`), with that
+        where the model scores it best (:func:`~toolkit.model.placement.retry_points`), with that
         leaf's count; the old answer drafts the new one, and the model writes the leaf's ports and
         what follows. What was wrapped is returned (sample, leaf, character offset)."""
-        from ..model.placement import placed_name, ranked_retries
+        from ..model.placement import placed_name, ranked_points, retry_points
         from .attempts import retries_something
 
         wrapped = []
@@ -497,7 +504,7 @@ class BtgenBot2Generator(Generator):
             if not sample.finished or sample.closed or stats.timed_out or retries_something(sample.text):
                 continue
             t0 = time.perf_counter()
-            ranked = ranked_retries(decoder, prompt_ids, sample.token_ids, targets)
+            ranked = ranked_points(decoder, prompt_ids, sample.token_ids, lambda text: retry_points(text, targets))
             scoring = time.perf_counter() - t0
             for _, point in ranked:
                 kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
@@ -509,6 +516,38 @@ class BtgenBot2Generator(Generator):
                                     "at": point.cut})
                 break
         return wrapped
+
+    @classmethod
+    def _stack_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, together) -> list[dict]:
+        """Give each finished sample that leaves out a stated stacking (``together``, as from
+        :func:`~toolkit.generators.stacks.grounded_stacks`) a second go with its Pick and Stack
+        written where the model scores them best (:func:`~toolkit.model.placement.stack_points`),
+        bottom up; the old answer drafts the new one. What was added is returned."""
+        from ..model.placement import ranked_points, stack_points
+
+        added = []
+        pairs = [(pair.get("object"), pair.get("on")) for pair in (together or {}).get("Stack", [])]
+        for i in range(len(stats.samples)):
+            for upper, lower in pairs:
+                sample = stats.samples[i]
+                if not sample.finished or sample.closed or stats.timed_out or not upper or not lower:
+                    break
+                if re.search(r'<Stack\s[^>]*object="' + re.escape(upper) + r'"[^>]*on="' + re.escape(lower) + '"',
+                             sample.text):
+                    continue
+                t0 = time.perf_counter()
+                ranked = ranked_points(decoder, prompt_ids, sample.token_ids,
+                                       lambda text: stack_points(text, upper, lower))
+                scoring = time.perf_counter() - t0
+                for _, point in ranked:
+                    kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
+                                          temperature, hint=sample.token_ids, scoring=scoring)
+                    if kept is None:
+                        continue
+                    if kept:
+                        added.append({"sample": i, "object": upper, "on": lower, "at": point.cut})
+                    break
+        return added
 
     @classmethod
     def _wrap_uncovered(cls, stats, decode, require, temperature: float) -> list[int]:

@@ -101,19 +101,48 @@ def retry_points(text: str, targets) -> list[Insertion]:
     return points
 
 
-def ranked_retries(decoder, prompt_ids: list[int], row: list[int], targets) -> list[tuple[float, Insertion]]:
-    """The :func:`retry_points` of the answer ``row`` (token ids) for ``targets``, with the model's
-    scores for each continuation (:meth:`~toolkit.model.decode.Decoder.continuation_scores`: the
-    retry's opening and the leaf's tag), best first."""
+def ranked_points(decoder, prompt_ids: list[int], row: list[int], points_of) -> list[tuple[float, Insertion]]:
+    """The places ``points_of(text)`` finds in the answer ``row`` (token ids; ``text`` is its
+    decoded text), those at a token boundary, with the model's score for going on there with each
+    one's continuation (:meth:`~toolkit.model.decode.Decoder.continuation_scores`), best first."""
     tokenizer = decoder.tokenizer
     text = tokenizer.decode(row, skip_special_tokens=True)
     boundaries = token_boundaries(tokenizer, row)
-    points = [p for p in retry_points(text, targets) if p.cut in boundaries]
+    points = [p for p in points_of(text) if p.cut in boundaries]
     if not points:
         return []
     cuts = [(boundaries[p.cut], tokenizer(p.continuation, add_special_tokens=False)["input_ids"]) for p in points]
     scores = decoder.continuation_scores(prompt_ids, row, cuts)
     return sorted(zip(scores, points), key=lambda item: (-item[0], item[1].cut))
+
+
+def _JUST_SET_UP(setup: str):
+    """A text that ends with a ``setup`` leaf (``<Pick object="red_small"/>``): what it took is held."""
+    return re.compile(r"<" + re.escape(setup) + r"(?:\s[^>]*)?/>$")
+
+
+def stack_points(text: str, upper: str, lower: str, setup: str = "Pick", stack: str = "Stack") -> list[Insertion]:
+    """The places in ``text`` (a finished answer) where a stated stacking that it leaves out,
+    ``upper`` on ``lower``, could go as a set-up and a stack (``<Pick object=upper/>`` and ``<Stack
+    object=upper on=lower/>``): before each element or closing tag of a sequence inside the main
+    tree's top node (a step, not another alternative), not right after a set-up (the hand would
+    be full), after the stack that puts ``lower`` on something and before the first stack on
+    ``upper`` (a tower is built bottom up)."""
+    from .repeats import SEQUENCES
+
+    built = re.search(r"<" + stack + r'\s[^>]*object="' + re.escape(lower) + r'"[^>]*/>', text)
+    above = re.search(r"<" + stack + r'\s[^>]*on="' + re.escape(upper) + r'"', text)
+    points = []
+    for point in insertion_points(text, setup):
+        if point.at_end or (built and point.cut < built.end()) or (above and point.cut > above.start()):
+            continue
+        stack_open = open_elements(text[:point.cut])
+        if not stack_open or stack_open[-1][0] not in SEQUENCES or _JUST_SET_UP(setup).search(text[:point.cut]):
+            continue  # another alternative, or the hand is full
+        indent = point.continuation[1:len(point.continuation) - len("<" + setup)]
+        points.append(Insertion(point.cut, f'\n{indent}<{setup} object="{upper}"/>'
+                                           f'\n{indent}<{stack} object="{upper}" on="{lower}"/>'))
+    return points
 
 
 def token_boundaries(tokenizer, row: list[int]) -> dict[int, int]:
