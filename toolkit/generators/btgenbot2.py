@@ -489,64 +489,70 @@ class BtgenBot2Generator(Generator):
         return moved
 
     @classmethod
+    def _go_on_at_best(cls, stats, i: int, decode, decoder, prompt_ids, require, temperature: float,
+                       points_of):
+        """Give sample ``i`` a second go (:meth:`_second_go`, the old answer drafting the new one)
+        from the best-scored of the places ``points_of(text)`` finds in it
+        (:func:`~toolkit.model.placement.ranked_points`), trying the next where the grammar refuses
+        one; the place kept, or None."""
+        from ..model.placement import ranked_points
+
+        sample = stats.samples[i]
+        t0 = time.perf_counter()
+        ranked = ranked_points(decoder, prompt_ids, sample.token_ids, points_of)
+        scoring = time.perf_counter() - t0
+        for _, point in ranked:
+            kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
+                                  temperature, hint=sample.token_ids, scoring=scoring)
+            if kept is not None:   # None: the grammar takes nothing there (the depth limit)
+                return point if kept else None
+        return None
+
+    @classmethod
     def _retry_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, targets) -> list[dict]:
         """Give each finished sample that retries nothing (:func:`~toolkit.generators.attempts.retries_something`)
-        a second go (:meth:`_second_go`) with a ``RetryUntilSuccessful`` opened around the one of
-        ``targets`` (leaf -> stated count, :func:`~toolkit.generators.attempts.retry_targets`)
+        a second go (:meth:`_go_on_at_best`) with a ``RetryUntilSuccessful`` opened around the one
+        of ``targets`` (leaf -> stated count, :func:`~toolkit.generators.attempts.retry_targets`)
         where the model scores it best (:func:`~toolkit.model.placement.retry_points`), with that
-        leaf's count; the old answer drafts the new one, and the model writes the leaf's ports and
-        what follows. What was wrapped is returned (sample, leaf, character offset)."""
-        from ..model.placement import placed_name, ranked_points, retry_points
+        leaf's count; the model writes the leaf's ports and what follows. What was wrapped is
+        returned (sample, leaf, character offset)."""
+        from ..model.placement import placed_name, retry_points
         from .attempts import retries_something
 
         wrapped = []
         for i, sample in enumerate(stats.samples):
             if not sample.finished or sample.closed or stats.timed_out or retries_something(sample.text):
                 continue
-            t0 = time.perf_counter()
-            ranked = ranked_points(decoder, prompt_ids, sample.token_ids, lambda text: retry_points(text, targets))
-            scoring = time.perf_counter() - t0
-            for _, point in ranked:
-                kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
-                                      temperature, hint=sample.token_ids, scoring=scoring)
-                if kept is None:
-                    continue  # the grammar takes no retry there (the depth limit): the next best place
-                if kept:
-                    wrapped.append({"sample": i, "leaf": placed_name(point.continuation.split(">", 1)[1]),
-                                    "at": point.cut})
-                break
+            point = cls._go_on_at_best(stats, i, decode, decoder, prompt_ids, require, temperature,
+                                       lambda text: retry_points(text, targets))
+            if point is not None:
+                wrapped.append({"sample": i, "leaf": placed_name(point.continuation.split(">", 1)[1]), "at": point.cut})
         return wrapped
 
     @classmethod
     def _stack_stated(cls, stats, decode, decoder, prompt_ids, require, temperature: float, together) -> list[dict]:
         """Give each finished sample that leaves out a stated stacking (``together``, as from
-        :func:`~toolkit.generators.stacks.grounded_stacks`) a second go with its Pick and Stack
-        written where the model scores them best (:func:`~toolkit.model.placement.stack_points`),
-        bottom up; the old answer drafts the new one. What was added is returned."""
-        from ..model.placement import ranked_points, stack_points
+        :func:`~toolkit.generators.stacks.grounded_stacks`) a second go (:meth:`_go_on_at_best`)
+        with its Pick and Stack written where the model scores them best
+        (:func:`~toolkit.model.placement.stack_points`), one pair at a time in the order stated.
+        What was added is returned (sample, object, on, character offset)."""
+        from ..model.placement import stack_points
+        from .stacks import LOWER, STACK, UPPER
 
         added = []
-        pairs = [(pair.get("object"), pair.get("on")) for pair in (together or {}).get("Stack", [])]
+        pairs = [(pair.get(UPPER), pair.get(LOWER)) for pair in (together or {}).get(STACK, [])]
         for i in range(len(stats.samples)):
             for upper, lower in pairs:
                 sample = stats.samples[i]
                 if not sample.finished or sample.closed or stats.timed_out or not upper or not lower:
                     break
-                if re.search(r'<Stack\s[^>]*object="' + re.escape(upper) + r'"[^>]*on="' + re.escape(lower) + '"',
+                if re.search(f'<{STACK}\\s[^>]*{UPPER}="{re.escape(upper)}"[^>]*{LOWER}="{re.escape(lower)}"',
                              sample.text):
                     continue
-                t0 = time.perf_counter()
-                ranked = ranked_points(decoder, prompt_ids, sample.token_ids,
-                                       lambda text: stack_points(text, upper, lower))
-                scoring = time.perf_counter() - t0
-                for _, point in ranked:
-                    kept = cls._second_go(stats, i, decode, sample.text[:point.cut] + point.continuation, require,
-                                          temperature, hint=sample.token_ids, scoring=scoring)
-                    if kept is None:
-                        continue
-                    if kept:
-                        added.append({"sample": i, "object": upper, "on": lower, "at": point.cut})
-                    break
+                point = cls._go_on_at_best(stats, i, decode, decoder, prompt_ids, require, temperature,
+                                           lambda text: stack_points(text, upper, lower))
+                if point is not None:
+                    added.append({"sample": i, "object": upper, "on": lower, "at": point.cut})
         return added
 
     @classmethod
