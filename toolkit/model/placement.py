@@ -116,32 +116,33 @@ def ranked_points(decoder, prompt_ids: list[int], row: list[int], points_of) -> 
     return sorted(zip(scores, points), key=lambda item: (-item[0], item[1].cut))
 
 
-def _JUST_SET_UP(setup: str):
-    """A text that ends with a ``setup`` leaf (``<Pick object="red_small"/>``): what it took is held."""
-    return re.compile(r"<" + re.escape(setup) + r"(?:\s[^>]*)?/>$")
+def _ends_with_leaf(text: str, name: str) -> bool:
+    """Does ``text`` end with a self-closing ``name`` leaf (``<Pick object="red_small"/>``)?"""
+    return re.search(r"<" + re.escape(name) + r"(?:\s[^>]*)?/>$", text) is not None
 
 
-def stack_points(text: str, upper: str, lower: str, setup: str = "Pick", stack: str = "Stack") -> list[Insertion]:
+def stack_points(text: str, upper: str, lower: str) -> list[Insertion]:
     """The places in ``text`` (a finished answer) where a stated stacking that it leaves out,
     ``upper`` on ``lower``, could go as a set-up and a stack (``<Pick object=upper/>`` and ``<Stack
-    object=upper on=lower/>``): before each element or closing tag of a sequence inside the main
-    tree's top node (a step, not another alternative), not right after a set-up (the hand would
-    be full), after the stack that puts ``lower`` on something and before the first stack on
-    ``upper`` (a tower is built bottom up)."""
+    object=upper on=lower/>``, the names of :mod:`toolkit.generators.stacks`): before each element
+    or closing tag of a sequence inside the main tree's top node (a step, not another
+    alternative), not right after a Pick (the hand would be full), after the stack that puts
+    ``lower`` on something and before the first stack on ``upper`` (a tower is built bottom up)."""
+    from ..generators.stacks import LOWER, PICK, PICKED, STACK, UPPER
     from .repeats import SEQUENCES
 
-    built = re.search(r"<" + stack + r'\s[^>]*object="' + re.escape(lower) + r'"[^>]*/>', text)
-    above = re.search(r"<" + stack + r'\s[^>]*on="' + re.escape(upper) + r'"', text)
+    built = re.search(f'<{STACK}\\s[^>]*{UPPER}="{re.escape(lower)}"[^>]*/>', text)
+    above = re.search(f'<{STACK}\\s[^>]*{LOWER}="{re.escape(upper)}"', text)
     points = []
-    for point in insertion_points(text, setup):
+    for point in insertion_points(text, PICK):
         if point.at_end or (built and point.cut < built.end()) or (above and point.cut > above.start()):
             continue
         stack_open = open_elements(text[:point.cut])
-        if not stack_open or stack_open[-1][0] not in SEQUENCES or _JUST_SET_UP(setup).search(text[:point.cut]):
+        if not stack_open or stack_open[-1][0] not in SEQUENCES or _ends_with_leaf(text[:point.cut], PICK):
             continue  # another alternative, or the hand is full
-        indent = point.continuation[1:len(point.continuation) - len("<" + setup)]
-        points.append(Insertion(point.cut, f'\n{indent}<{setup} object="{upper}"/>'
-                                           f'\n{indent}<{stack} object="{upper}" on="{lower}"/>'))
+        indent = point.continuation[1:len(point.continuation) - len("<" + PICK)]
+        points.append(Insertion(point.cut, f'\n{indent}<{PICK} {PICKED}="{upper}"/>'
+                                           f'\n{indent}<{STACK} {UPPER}="{upper}" {LOWER}="{lower}"/>'))
     return points
 
 
