@@ -618,3 +618,29 @@ def test_a_stated_stacking_left_out_is_built_bottom_up(model_dir):
     assert stacks[:2] == [("green_medium", "yellow_large"), ("red_small", "green_medium")], text
     assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
     assert run_task(text, task, 0).success, text
+
+
+def test_a_door_that_may_not_open_gets_a_way_round(model_dir):
+    """Zero-shot nav-medium-01 ("if that door is shut and will not open, go round by the north
+    passage instead"): the adapter drives up to door A, opens it if shut and drives on, with no way
+    round, and the robot stops at the jammed door. With ``detours`` (the default) the answer is
+    decoded again with that sequence as the first child of a Fallback whose next child drives to
+    the packing station, and the tree passes all three scenarios."""
+    from lxml import etree
+
+    from toolkit.bench.run import run_task
+    from toolkit.model.detour import lacks_way_round
+
+    task = load_task("nav-medium-01")
+    request = request_for_task(task, time_budget_s=BUDGET)
+    plain = get_generator("btgenbot2", detours="false").generate(request).candidates[0].text
+    assert lacks_way_round(plain, ["OpenDoor"]) is not None, plain
+    assert not run_task(plain, task, 0).success
+    generator = get_generator("btgenbot2")
+    text = generator.generate(request).candidates[0].text
+    assert [move["leaf"] for move in generator.model_info.get("detoured", [])] == ["OpenDoor"]
+    top = etree.fromstring(text.encode()).find("BehaviorTree")[0]
+    assert top.tag == "Fallback" and [child.tag for child in top] == ["Sequence", "MoveTo"], text
+    assert top[1].get("location") == "packing", text
+    assert validate_text(text, bound(task), options=ValidationOptions(actions=frozenset(request.action_names))).valid
+    assert run_task(text, task, 0).success, text

@@ -305,7 +305,7 @@ def test_no_benchmark_reference_tree_has_a_number_its_task_does_not_state():
         palette = find_palette(task.palette).bind(load_world(task.world).bindings())
         report = validate_text(task.reference_path().read_text(), palette,
                                options=ValidationOptions(actions=set(task.actions), description=task.description))
-        assert report.valid and not {"V122", "V123", "V124", "G209"} & set(report.codes()), \
+        assert report.valid and not {"V122", "V123", "V124", "V125", "G209"} & set(report.codes()), \
             (path.stem, [d.format() for d in report.diagnostics])
 
 
@@ -325,6 +325,29 @@ def test_a_stack_the_description_does_not_state_is_a_warning():
         assert validate_text(tree(body), palette, options=ValidationOptions(description=words)).warnings == []
     other = "Put the small red cube in the red bin."   # states no stacking: nothing to compare with
     assert validate_text(upside_down, palette, options=ValidationOptions(description=other)).warnings == []
+
+
+def test_a_step_without_the_way_round_the_description_gives_is_a_warning():
+    """V125: "if it's jammed, go round by the north passage instead" and a tree that checks and
+    opens the door with no Fallback going on when it fails (at the OpenDoor); the door's part in a
+    Fallback's first child, an OpenDoor the action list does not offer, or a description with no
+    way round draw nothing."""
+    from toolkit.palette import find_palette
+
+    palette = find_palette("mobile_base")
+    words = "Go to the packing station through door A; if it's jammed, go round by the north passage instead."
+    door = '<Fallback>\n<IsDoorOpen door="door_a"/>\n<OpenDoor door="door_a"/>\n</Fallback>\n'
+    straight = tree('<Sequence>\n<MoveTo location="door_a_west"/>\n' + door + '<MoveTo location="packing"/>\n</Sequence>')
+    [warning] = validate_text(straight, palette, options=ValidationOptions(description=words)).warnings
+    assert (warning.code, warning.line, warning.path) == ("V125", 7, "Main/Sequence/Fallback/OpenDoor")
+    assert "OpenDoor" in warning.message and "Fallback" in warning.hint
+    round_ = tree('<Fallback>\n<Sequence>\n<MoveTo location="door_a_west"/>\n' + door
+                  + '<MoveTo location="packing"/>\n</Sequence>\n<MoveTo location="packing"/>\n</Fallback>')
+    assert validate_text(round_, palette, options=ValidationOptions(description=words)).warnings == []
+    unlisted = ValidationOptions(description=words, actions=frozenset({"MoveTo", "IsDoorOpen"}))
+    assert "V125" not in validate_text(straight, palette, options=unlisted).codes()
+    for description in (None, "Go to the packing station through door A; open it if it is shut."):
+        assert validate_text(straight, palette, options=ValidationOptions(description=description)).warnings == []
 
 
 def test_a_retry_the_description_does_not_state_is_a_warning():

@@ -109,3 +109,26 @@ def describe(leaf_text: str, parent: str) -> str:
         return f"the else branch begins with {leaf_text}, as the then branch does"
     return f"this alternative begins with {leaf_text}, as the one before it did, which has just failed"
 
+
+
+def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str],
+                      children_of: Callable[[Element], list], names) -> list[Element]:
+    """For each of ``names`` in turn that some element under ``roots`` is (by ``tag_of``) and none
+    of those has a way round, the first such element, in document order. An element has a way
+    round when it, or an element around it, is a child of a Fallback before that Fallback's last
+    child: when it fails, the Fallback goes on. Generic over the tree type, as :func:`earlier_starts` is."""
+    found: dict[str, list[bool]] = {}
+    first: dict[str, Element] = {}
+
+    def visit(element: Element, covered: bool) -> None:
+        tag = tag_of(element)
+        if tag in names:
+            found.setdefault(tag, []).append(covered)
+            first.setdefault(tag, element)
+        children = children_of(element)
+        for at, child in enumerate(children):
+            visit(child, covered or (tag in FALLBACKS and at < len(children) - 1))
+
+    for root in roots:
+        visit(root, False)
+    return [first[name] for name in names if name in found and not any(found[name])]

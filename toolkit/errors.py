@@ -67,6 +67,8 @@ CODES: dict[str, tuple[str, str]] = {
              "stack each cube on the one the task puts it on, bottom up, or state the stacking in the task"),
     "V124": ("retry not as the description states (warning)",
              "wrap the step the task lets try again in <RetryUntilSuccessful num_attempts=\"N\"> with the stated N"),
+    "V125": ("no way round where the description gives one (warning)",
+             "put the step that may fail in a Fallback's first child and the way round the task gives in its next"),
     # --- graph checks BT.CPP does not do -----------------------------------------
     "G201": ("blackboard key read before any node writes it", "write the key first (an output port, SetBlackboard or Script) or pass it in"),
     "G202": ("output port bound to a literal", "an output port must name a blackboard entry: use {key}"),

@@ -35,9 +35,9 @@ def register(subparsers) -> None:
                              "none); a main tree reading any other key before writing it is then invalid (G207)")
     parser.add_argument("--description", metavar="TEXT",
                         help="the task in words: a number on a port with a unit that is none of the quantities "
-                             "it states (V122), a Stack that is none of the stackings it states (V123), or no "
-                             "retry (or another count) where it states an attempt count (V124), is reported as "
-                             "a warning")
+                             "it states (V122), a Stack that is none of the stackings it states (V123), no "
+                             "retry (or another count) where it states an attempt count (V124), or no way round "
+                             "for a step it says may fail and gives one for (V125), is reported as a warning")
     parser.add_argument("--no-graph-checks", action="store_true", help="only the checks BT.CPP itself does")
     parser.add_argument("--max-depth", type=int, default=64, help="nesting limit of a tree (default 64)")
     parser.add_argument("--max-nodes", type=int, default=2000, help="node limit of a tree (default 2000)")

@@ -110,6 +110,27 @@ def _stems(text: str) -> set[str]:
 _STOP_STEMS = frozenset(_stem(word) for text in _STOP_WORDS for word in tokens(text))
 
 
+def leaf_words(actions: Sequence, kinds=("action", "condition")) -> dict[str, set[str]]:
+    """The offered leaves of ``kinds``, each with the stemmed content words of its name and
+    palette description: what a sentence that speaks of it shares with it (:func:`spoken_of`)."""
+    return {a.name: _stems(getattr(a, "description", "") or "") | _stems(a.name)
+            for a in actions if getattr(a, "kind", "action") in kinds}
+
+
+def spoken_of(sentence: str, words: dict[str, set[str]]) -> tuple[list[str], int]:
+    """The leaves of ``words`` (:func:`leaf_words`) that share the most content words with
+    ``sentence``, and how many they share (0: none shares a word, and every leaf is listed)."""
+    said = _stems(sentence)
+    shared = {name: len(said & own) for name, own in words.items()}
+    best = max(shared.values(), default=0)
+    return [name for name, count in shared.items() if count == best], best
+
+
+def sentences(description: str) -> list[str]:
+    """``description``'s sentences and clauses (split at ``. ; : ! ?``), white space folded."""
+    return [found.group(0) for found in _SENTENCE.finditer(" ".join(description.split()))]
+
+
 def retry_targets(description: str, actions: Sequence) -> dict[str, int]:
     """The offered leaves (actions and conditions) a stated attempt count is about, each with its
     count: for each sentence that states one, the leaves whose name and description share the most
@@ -117,17 +138,12 @@ def retry_targets(description: str, actions: Sequence) -> dict[str, int]:
     it and lift it; FAILURE if it ... slips"), or every offered leaf when none shares a word, with
     that sentence's first count; a leaf two sentences speak of keeps the first one's. Empty when no
     count is stated."""
-    leaves = [a for a in actions if getattr(a, "kind", "action") in ("action", "condition")]
-    words = {a.name: _stems(getattr(a, "description", "") or "") | _stems(a.name) for a in leaves}
+    words = leaf_words(actions)
     targets: dict[str, int] = {}
-    for sentence in _SENTENCE.finditer(" ".join(description.split())):
-        counts = stated_attempts(sentence.group(0))
+    for sentence in sentences(description):
+        counts = stated_attempts(sentence)
         if not counts:
             continue
-        said = _stems(sentence.group(0))
-        shared = {name: len(said & own) for name, own in words.items()}
-        best = max(shared.values(), default=0)
-        for name, count in shared.items():
-            if count == best:
-                targets.setdefault(name, counts[0])
+        for name in spoken_of(sentence, words)[0]:
+            targets.setdefault(name, counts[0])
     return targets

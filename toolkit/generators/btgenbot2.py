@@ -91,6 +91,13 @@ Options (``--generator-option KEY=VALUE`` / ``-O``; strings are accepted for eve
                   around the leaf where the model scores it best
                   (:func:`~toolkit.model.placement.retry_points`); ``model_info["retried"]`` says
                   which; ``false`` turns both off
+``detours``       ``true`` (default): when the description says a step may fail and what to do
+                  instead ("if it's jammed, go round by the north passage instead";
+                  :mod:`toolkit.generators.detours`), a finished new tree in which that step has
+                  no way round is decoded again with the part that tries it opened as the first
+                  child of a new ``Fallback``, the next child begun with the part's drive through
+                  (:func:`~toolkit.model.detour.detour_prefix`); ``model_info["detoured"]`` says
+                  which step; ``false`` turns it off
 ``copy``          ``2`` (default): for a request with a worked example (``--shots 1``), the logit
                   bonus for the tokens that write the element the example's tree has next where
                   the answer stands, while the answer keeps to the example's skeleton
@@ -211,7 +218,7 @@ class BtgenBot2Generator(Generator):
                  max_new_tokens=384, dtype: str = "fp32", jump_forward=True, sample_temperature=0.7,
                  palette=None, dataflow=True, rerank=1, speculate=8, ground=True, repeats=True, names=False,
                  one_shot_adapter=None, repair_adapter=None, trim=True, cover=True, retry_once=True,
-                 copy=2.0, place=True, numbers=True, stacks=True, retries=True, **options):
+                 copy=2.0, place=True, numbers=True, stacks=True, retries=True, detours=True, **options):
         if options:
             raise TypeError(f"unknown btgenbot2 options: {', '.join(sorted(options))}")
         self.base_model = base_model or None
@@ -233,6 +240,7 @@ class BtgenBot2Generator(Generator):
         self.place = _flag("place", place)
         self.retry_once = _flag("retry_once", retry_once)
         self.retries = _flag("retries", retries)
+        self.detours = _flag("detours", detours)
         self.copy = float(copy)
         if self.copy < 0:
             raise ValueError("copy must be 0 (off) or a positive logit bonus")
@@ -366,6 +374,12 @@ class BtgenBot2Generator(Generator):
                                              retry_targets(request.description, request.actions))
             stacked = self._stack_stated(stats, decode, decoder, prompt_ids, require, temperature, together) \
                 if together and grammar is not None else []
+            detoured = []
+            if self.detours and grammar is not None and not repair:
+                from .detours import detour_targets
+
+                detoured = self._detour_stated(stats, decode, require, temperature,
+                                               detour_targets(request.description, request.actions), after)
         from .trim import trim_after_coverage
 
         candidates = []
@@ -404,6 +418,8 @@ class BtgenBot2Generator(Generator):
             self.model_info["retried"] = retried
         if stacked:
             self.model_info["stacked"] = stacked
+        if detoured:
+            self.model_info["detoured"] = detoured
         error = None
         if stats.timed_out:
             error = failure("R003", f"time budget of {request.time_budget_s:g} s ran out")
@@ -554,6 +570,28 @@ class BtgenBot2Generator(Generator):
                 if point is not None:
                     added.append({"sample": i, "object": upper, "on": lower, "at": point.cut})
         return added
+
+    @classmethod
+    def _detour_stated(cls, stats, decode, require, temperature: float, targets, after) -> list[dict]:
+        """Give each finished sample in which a step the description says may fail (``targets``,
+        :func:`~toolkit.generators.detours.detour_targets`) has no way round a second go
+        (:meth:`_second_go`, the old answer drafting the new one) with the part that tries the step
+        opened as the first child of a new Fallback (:func:`~toolkit.model.detour.detour_prefix`;
+        ``after``, the palette's set-up steps); the model writes the way round. What was opened is
+        returned (sample, leaf, character offset of the way round)."""
+        from ..model.detour import detour_prefix, lacks_way_round
+
+        opened = []
+        for i, sample in enumerate(stats.samples):
+            if not targets or not sample.finished or sample.closed or stats.timed_out:
+                continue
+            prefix = detour_prefix(sample.text, targets, after)
+            if prefix is None:
+                continue
+            step = lacks_way_round(sample.text, targets).name
+            if cls._second_go(stats, i, decode, prefix, require, temperature, hint=sample.token_ids):
+                opened.append({"sample": i, "leaf": step, "at": len(prefix)})
+        return opened
 
     @classmethod
     def _wrap_uncovered(cls, stats, decode, require, temperature: float) -> list[int]:

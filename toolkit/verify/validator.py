@@ -138,6 +138,7 @@ class _Checker:
         self.check_subtree_graph()
         if self.options.description:
             self.check_retry_stated()
+            self.check_detour_stated()
         if self.options.graph_checks and not any(d.is_error for d in self.out):
             self.out.extend(graph.check_document(doc, self.palette, self.models, self.options,
                                                  self.main_tree_id()))
@@ -375,6 +376,26 @@ class _Checker:
         self.warn("V124", f"the description states {stated} attempts, but the tree retries nothing",
                   main.line, main.id or "BehaviorTree",
                   hint=f"wrap the step the task lets try again in <{RETRY} num_attempts=\"{counts[0]}\">")
+
+    def check_detour_stated(self) -> None:
+        """A step that the description says may fail and have a way round ("if it's jammed, go round
+        by the north passage instead"), in none of whose elements it has one (V125, a warning at
+        its first element: no Fallback goes on when it fails). The steps are the palette's actions,
+        those of the action list when there is one (:func:`~toolkit.generators.detours.detour_targets`)."""
+        from ..alternatives import without_way_round
+        from ..generators.detours import detour_targets
+
+        offered = [model for name, model in self.palette.nodes.items()
+                   if self.options.actions is None or name in self.options.actions]
+        targets = detour_targets(self.options.description or "", offered)
+        if not targets:
+            return
+        roots = [child for tree in self.doc.trees for child in tree.children]
+        lacking = without_way_round(roots, lambda node: node.type_id, lambda node: node.children, targets)
+        paths = {id(node): path for node, path in self.doc.walk()}
+        for node in lacking:
+            self.warn("V125", f"the description gives {node.type_id} a way round, but no Fallback goes on "
+                              f"when it fails", node.line, paths.get(id(node)), hint=CODES_HINT["V125"])
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
         """A port with a unit left out, whose default is none of the quantities the description
