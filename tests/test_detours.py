@@ -12,7 +12,7 @@ from hypothesis import given, strategies as st
 from toolkit.generators import request_for_task
 from toolkit.generators.detours import detour_targets
 from toolkit.generators.prompt import parse_alpaca_input
-from toolkit.alternatives import FALLBACKS
+from toolkit.alternatives import WAYS_ROUND
 from toolkit.model.detour import detour_prefix, elements, lacks_way_round
 from toolkit.model.grammar import open_elements
 from toolkit.palette import find_palette
@@ -50,7 +50,7 @@ def test_a_way_round_is_read_where_a_step_may_fail(text, actions, targets):
     assert detour_targets(text, offered(*actions)) == targets
 
 
-def test_the_benchmark_states_a_way_round_for_the_door_in_four_tasks_and_their_references_take_it():
+def test_the_benchmark_states_a_way_round_in_six_tasks_and_their_references_take_it():
     read = {}
     for path in sorted(Path("specs/tasks").glob("*.yaml")):
         task = load_task(path.stem)
@@ -59,15 +59,16 @@ def test_the_benchmark_states_a_way_round_for_the_door_in_four_tasks_and_their_r
         if targets:
             read[task.id] = targets
             assert lacks_way_round(task.reference_path().read_text(encoding="utf-8"), targets) is None
-    assert read == {name: ["OpenDoor"] for name in ("nav-hard-02", "nav-hard-09", "nav-medium-01", "nav-medium-06")}
+    assert read == {**{name: ["OpenDoor"] for name in ("nav-hard-02", "nav-hard-09", "nav-medium-01", "nav-medium-06")},
+                    **{name: ["MoveTo"] for name in ("nav-hard-10", "nav-medium-10")}}
 
 
 def way_round(element):
-    """The next child of the first Fallback that holds ``element``, or one around it, before its
-    last child; or None."""
+    """The next child of the first Fallback (or RecoveryNode) that holds ``element``, or one
+    around it, before its last child; or None."""
     while element.parent is not None:
         parent = element.parent
-        if parent.name in FALLBACKS and parent.children[-1] is not element:
+        if parent.name in WAYS_ROUND and parent.children[-1] is not element:
             return parent.children[parent.children.index(element) + 1]
         element = parent
     return None
@@ -80,10 +81,12 @@ def _last_leaf(element):
 
 
 def test_the_training_split_counts_the_module_gives():
-    """168 training descriptions state a way round; the 167 whose tree holds the step all give it
-    one, and 160 of those ways round end where the part they stand in for does."""
+    """188 training descriptions state a way round; the 187 whose tree holds the step all give it
+    one: 20 a RecoveryNode's recovery ("if the robot is stuck, move it over to the hall's midpoint
+    and carry on from there"), 167 a Fallback's next child, 160 of which end where the part they
+    stand in for does."""
     palettes = [find_palette("mobile_base"), find_palette("tabletop_manipulator")]
-    read = holding = with_way_round = same_end = 0
+    read = holding = with_way_round = same_end = recoveries = 0
     for line in Path("datasets/btgen-synth/train.jsonl").read_text(encoding="utf-8").splitlines():
         record = json.loads(line)
         description, names = parse_alpaca_input(record["input"])
@@ -101,8 +104,9 @@ def test_the_training_split_counts_the_module_gives():
         step = next(e for e in found if way_round(e) is not None)
         after = way_round(step)
         node = after.parent.children[after.parent.children.index(after) - 1]
+        recoveries += after.parent.name == "RecoveryNode"
         same_end += text[_last_leaf(node).start:_last_leaf(node).end] == text[_last_leaf(after).start:_last_leaf(after).end]
-    assert (read, holding, with_way_round, same_end) == (168, 167, 167, 160)
+    assert (read, holding, with_way_round, same_end, recoveries) == (188, 187, 187, 160, 20)
 
 
 def _tree(body: str) -> str:
@@ -112,11 +116,11 @@ def _tree(body: str) -> str:
 DOOR = ('{i}<Fallback>\n{i}  <IsDoorOpen door="door_a"/>\n{i}  <OpenDoor door="door_a"/>\n{i}</Fallback>\n')
 
 
-def _closed(prefix: str) -> str:
-    """``prefix`` with every element still open closed, one per line, after a way round of the
-    model's (a ``Wait``) where the prefix leaves it to the model."""
-    if not prefix.endswith(">"):
-        prefix += "<Wait/>"
+def _closed(prefix: str, way_round: str | None = None) -> str:
+    """``prefix`` with every element still open closed, one per line, after ``way_round`` (the
+    model's, where the prefix leaves it to the model)."""
+    if way_round is not None:
+        prefix += "\n" + way_round
     closing = [f"</{name}>" for name, _ in reversed(open_elements(prefix))]
     return prefix + "\n" + "\n".join(closing)
 
@@ -147,6 +151,8 @@ def test_a_part_that_is_a_fallbacks_last_child_gets_the_way_round_after_it():
                  + DOOR.format(i="        ") + '        <GoToDock/>\n      </Sequence>\n    </Fallback>\n')
     prefix = detour_prefix(text, ["OpenDoor"], SETUPS)
     assert prefix == text[:text.index("    </Fallback>\n  </BehaviorTree>") - 1] + "\n      <GoToDock/>"
+    door_alone = _tree('    <Sequence>\n      <GoToDock/>\n' + DOOR.format(i="      ") + '    </Sequence>\n')
+    assert detour_prefix(door_alone, ["OpenDoor"], SETUPS).endswith('<OpenDoor door="door_a"/>\n        ')
 
 
 def test_a_step_with_a_way_round_needs_no_other():
@@ -170,9 +176,23 @@ def test_any_sequence_round_a_door_gets_a_way_round_and_keeps_its_steps_in_order
     drive through when it has one."""
     lines = [f"      {leaf}\n" for leaf in before] + [DOOR.format(i="      ")] + [f"      {leaf}\n" for leaf in after]
     text = _tree("    <Sequence>\n" + "".join(lines) + "    </Sequence>\n")
-    closed = _closed(detour_prefix(text, ["OpenDoor"], SETUPS))
+    closed = _closed(detour_prefix(text, ["OpenDoor"], SETUPS), None if after else "<Wait/>")
     assert lacks_way_round(closed, ["OpenDoor"]) is None
     old = [text[e.start:e.end] for e in elements(text) if not e.children]
     new = [closed[e.start:e.end] for e in elements(closed) if not e.children]
     kept = len(before) + 2 + (1 if after else 0)
     assert new == old[:kept] + (old[kept - 1:kept] if after else ["<Wait/>"])
+
+
+def test_a_drive_is_a_part_on_its_own_and_a_recovery_node_is_a_way_round():
+    """A step with no set-up (a drive) is wrapped alone, and the model writes its way round from
+    the line break on; the first child of a RecoveryNode has its recovery for a way round."""
+    drives = _tree('    <Sequence>\n      <MoveTo location="kitchen"/>\n      <MoveTo location="open_plan"/>\n'
+                   '      <MoveTo location="kitchen"/>\n    </Sequence>\n')
+    prefix = detour_prefix(drives, ["MoveTo"], SETUPS)
+    assert prefix == drives[:drives.index('      <MoveTo location="kitchen"/>')] + \
+        '      <Fallback>\n        <MoveTo location="kitchen"/>'
+    assert lacks_way_round(_closed(prefix, '<MoveTo location="open_plan"/>'), ["MoveTo"]) is None
+    recovery = _tree('    <RecoveryNode number_of_retries="3">\n      <MoveTo location="loading"/>\n'
+                     '      <Wait wait_duration="1"/>\n    </RecoveryNode>\n')
+    assert detour_prefix(recovery, ["MoveTo"], SETUPS) is None

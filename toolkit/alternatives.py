@@ -33,6 +33,8 @@ from typing import Callable, Iterable, Mapping, TypeVar
 
 #: controls whose later children are tried when the one before failed
 FALLBACKS = frozenset({"Fallback", "ReactiveFallback", "AsyncFallback"})
+#: controls that go on with a later child when an earlier one fails (Nav2's RecoveryNode: its recovery)
+WAYS_ROUND = FALLBACKS | {"RecoveryNode"}
 #: controls whose second and third children are run one instead of the other, after the first
 CONDITIONALS = frozenset({"IfThenElse", "WhileDoElse"})
 #: controls whose children (from the one numbered here on) are alternatives to each other
@@ -116,7 +118,8 @@ def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str]
     """For each of ``names`` in turn that some element under ``roots`` is (by ``tag_of``) and none
     of those has a way round, the first such element, in document order. An element has a way
     round when it, or an element around it, is a child of a Fallback before that Fallback's last
-    child: when it fails, the Fallback goes on. Generic over the tree type, as :func:`earlier_starts` is."""
+    child (when it fails, the Fallback goes on), or the first child of Nav2's ``RecoveryNode``
+    (when it fails, the recovery runs). Generic over the tree type, as :func:`earlier_starts` is."""
     found: dict[str, list[bool]] = {}
     first: dict[str, Element] = {}
 
@@ -127,7 +130,7 @@ def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str]
             first.setdefault(tag, element)
         children = children_of(element)
         for at, child in enumerate(children):
-            visit(child, covered or (tag in FALLBACKS and at < len(children) - 1))
+            visit(child, covered or (tag in WAYS_ROUND and at < len(children) - 1))
 
     for root in roots:
         visit(root, False)

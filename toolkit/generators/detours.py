@@ -4,18 +4,22 @@ the north passage instead".
 An operator who says that a step may not work and what to do then asks for an alternative, and
 BT.CPP's way of saying it is a ``Fallback`` whose first child holds the step and whose next child
 is the way round. The training split says it of doors and drives ("if it cannot be opened, get to
-the kitchen the long way round instead", "if you cannot get through, go by way of shelf C"): 168
-of its descriptions say it in the words read here, and in each of the 167 whose tree has the step,
-the step has a way round (``tests/test_detours.py``). The benchmark says "jammed" and "will not
-open" (``nav-medium-01``, ``nav-medium-06``, ``nav-hard-02``, ``nav-hard-09``), words the training
-split does not use for it, and the small model writes the door check and the drive with no way
-round: the robot stops at a jammed door. So the generator gives such a tree a second go with the
-part that tries the door opened as the first child of a new Fallback
-(:func:`toolkit.model.detour.detour_prefix`).
+the kitchen the long way round instead", "if you cannot get through, go by way of shelf C"): 188
+of its descriptions say it in the words read here, and in each of the 187 whose tree has the step,
+the step has a way round, a Fallback's next child or a ``RecoveryNode``'s recovery
+(``tests/test_detours.py``). The benchmark says "jammed" and "will not
+open" of door A and the meeting room door (``nav-medium-01``, ``nav-medium-06``, ``nav-hard-02``,
+``nav-hard-09``), words the training split does not use for it, and the small model writes the
+door check and the drive with no way round: the robot stops at a jammed door. So the generator
+gives such a tree a second go with the part that tries the door opened as the first child of a new
+Fallback (:func:`toolkit.model.detour.detour_prefix`). Two more tasks say it of a drive ("if the
+east end of the hallway turns out to be blocked, go into the open-plan room and on to the kitchen
+from there", ``nav-medium-10``; ``nav-hard-10``).
 
 A sentence (or clause) is read when it says that something fails ("jammed", "stuck", "will not",
 "won't", "cannot", "can't", "fails", "does not", "blocked") and what to do instead ("instead", "go
-round", "the long way", "another way", "the other route", "by way of", "leave through"). Its steps
+round", "the long way", "another way", "the other route", "by way of", "leave through", "from
+there": "go into the open-plan room and on to the kitchen from there"). Its steps
 are the offered actions whose palette description says when they fail (a FAILURE clause) and
 which, by name and description, share the most content words with it
 (:func:`toolkit.generators.attempts.spoken_of`): ``OpenDoor`` ("Open a closed door ...; FAILURE if
@@ -36,7 +40,7 @@ FAILING = re.compile(r"\b(?:jam(?:s|med)?|stuck|will not|won'?t|cannot|can'?t|fa
                      re.I)
 #: words that say what to do then
 INSTEAD = re.compile(r"\b(?:instead|go(?:es|ing)? round|the long way|another way|(?:the )?other route|by way of|"
-                     r"leave through)\b", re.I)
+                     r"leave through|from there)\b", re.I)
 #: the palette description of an action that can fail says when
 _CAN_FAIL = "FAILURE"
 

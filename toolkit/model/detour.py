@@ -3,19 +3,21 @@ opened as the first child of a new ``Fallback`` whose next child is the way roun
 
 :func:`toolkit.generators.detours.detour_targets` reads which steps those are. A step has a way
 round when it, or an element around it, is a child of a ``Fallback`` before that Fallback's last
-child (:func:`lacks_way_round`): then its failure is not the end of the tree. One element of the
+child, or the first child of a ``RecoveryNode`` (:func:`lacks_way_round`): then its failure is not the end of the tree. One element of the
 step with a way round is enough, since the way round's own drive has none and needs none. A
 Fallback around the door check alone (``Fallback[IsDoorOpen, OpenDoor]``) is no way round: there
 the door is the last child.
 
 For an answer without one, :func:`detour_prefix` takes the part that tries the step: the element
-around it that is a step of a sequence (the door check), with the step before it when that is the
-step's set-up (the palette's ``after``: the ``MoveTo`` up to the door) and the step after it when
-that is a leaf (the drive through). A part that is all of its sequence is that sequence. The
+around it that is a step of a sequence (the door check), for a step that has a set-up (the palette's
+``after``: ``OpenDoor`` after a ``MoveTo``), with the step before it when that is a leaf of the
+set-up (the drive up to the door) and the step after it when that is a leaf (the drive through).
+A step with no set-up, such as a drive, is a part on its own. A part that is all of its sequence is that sequence. The
 prefix is the answer up to the part, then a ``<Fallback>`` (around a ``<Sequence>`` for a part of
-several steps), the part indented to match, and the Fallback's next child begun with the part's
-drive through, when it has one. In 160 of the 167 training trees with a stated way round, the way
-round ends where the part does (67 with that drive alone, 93 by way of another place first), and
+several steps), the part indented to match, and the Fallback's next child, the part's drive
+through, when it has one; else the model writes it from the line break on, as it writes every
+element, and the grammar gives a Fallback a second child. Of the 167 training trees whose stated way round is a Fallback's next
+child, 160 end it where the part ends (67 with that drive alone, 93 by way of another place first), and
 the benchmark's "go round by the north passage" names no place to drive to: the planner finds the
 long way. Where the part is a Fallback's last child already, the way round goes after it, as that
 Fallback's next child; where it is the door check alone, as the door check's next child. Either
@@ -104,7 +106,7 @@ def detour_prefix(text: str, names, after: dict | None = None) -> str | None:
     first, last = at, at
     if at > 0 and siblings[at - 1].name in (after or {}).get(step.name, {}) and not siblings[at - 1].children:
         first = at - 1
-    if at + 1 < len(siblings) and not siblings[at + 1].children:
+    if at + 1 < len(siblings) and (after or {}).get(step.name) and not siblings[at + 1].children:
         last = at + 1
     if first == 0 and last == len(siblings) - 1:
         first_element = last_element = sequence
@@ -113,6 +115,8 @@ def detour_prefix(text: str, names, after: dict | None = None) -> str | None:
     # the way round goes where the part went: its drive through, when it ends with one
     drive = text[siblings[last].start:siblings[last].end] if last > at else ""
     indent = text[first_element.line_start:first_element.start]
+    # where the Fallback has its two children already, the next line's indentation is written too:
+    # left at the last child's end, the model closes the Fallback
     if first_element is last_element and first_element.parent.name in FALLBACKS:
         # the part is a Fallback's last child already: the way round goes after it
         return text[:first_element.end] + "\n" + indent + drive
@@ -127,4 +131,6 @@ def detour_prefix(text: str, names, after: dict | None = None) -> str | None:
         head += (indent + _STEP + "<Sequence>\n"
                  + _indented(text, first_element.line_start, last_element.end, _STEP * 2) + "\n"
                  + indent + _STEP + "</Sequence>")
-    return head + "\n" + indent + _STEP + drive
+    # without a drive through, the model writes the line break and the way round as it writes every
+    # element (the grammar gives the new Fallback a second child)
+    return head + ("\n" + indent + _STEP + drive if drive else "")
