@@ -27,6 +27,7 @@ def offered(*names):
 
 
 DOOR_ACTIONS = ("MoveTo", "IsDoorOpen", "OpenDoor")
+MANIPULATOR = ("DetectObject", "Pick", "Place", "Stack", "MoveArmTo")
 
 
 @pytest.mark.parametrize("text, actions, targets", [
@@ -34,10 +35,21 @@ DOOR_ACTIONS = ("MoveTo", "IsDoorOpen", "OpenDoor")
      DOOR_ACTIONS, ["OpenDoor"]),
     ("The short way is through door A; if that door is shut and will not open, go round by the north passage "
      "instead.", DOOR_ACTIONS, ["OpenDoor"]),
-    # "way" is MoveTo's ("FAILURE if ... the way is blocked") as much as "opened" is OpenDoor's
+    # the failing clause decides: "opened" is OpenDoor's, the long way is not MoveTo's failure
     ("A closed door should be opened; if it cannot be opened, get there the long way round instead.",
-     DOOR_ACTIONS, ["MoveTo", "OpenDoor"]),
+     DOOR_ACTIONS, ["OpenDoor"]),
     ("If the way is blocked, take the other route to the kitchen.", DOOR_ACTIONS, ["MoveTo"]),
+    # a clause that names no step is about what the sentence named before it
+    ("Use the meeting room door, opening it when it is shut, and if it stays stuck, go by the other route.",
+     DOOR_ACTIONS, ["OpenDoor"]),
+    ("If the robot is stuck, move it over to the hall's midpoint and carry on from there.",
+     DOOR_ACTIONS + ("Charge",), []),   # "the robot" is no step's own word
+    ("If the red cube can't be stacked on the green one, put it in the bin instead.", MANIPULATOR, ["Stack"]),
+    ("If the bin cannot take another cube, place the cube in zone B instead.", MANIPULATOR, []),
+    ("If the red cube cannot be found, pick up the blue one instead.", MANIPULATOR, []),
+    ("Put the jam jar in the bin instead of on the tray.", MANIPULATOR, []),
+    ("Drive to the kitchen by way of the hallway, which does not have any doors.", DOOR_ACTIONS, []),
+    ("If the battery does not run low, go to the kitchen instead of the dock.", DOOR_ACTIONS + ("Charge",), []),
     # something may not be there, but nothing fails: left to the model
     ("If box 3 isn't on shelf A, look on shelf B instead.", DOOR_ACTIONS, []),
     # a failure with no way round said
@@ -47,7 +59,8 @@ DOOR_ACTIONS = ("MoveTo", "IsDoorOpen", "OpenDoor")
     ("If the door is jammed, go round instead.", ("IsDoorOpen", "Wait"), []),
 ])
 def test_a_way_round_is_read_where_a_step_may_fail(text, actions, targets):
-    assert detour_targets(text, offered(*actions)) == targets
+    palette = find_palette("tabletop_manipulator") if actions is MANIPULATOR else MOBILE
+    assert detour_targets(text, [palette.get(name) for name in actions]) == targets
 
 
 def test_the_benchmark_states_a_way_round_in_six_tasks_and_their_references_take_it():
@@ -81,12 +94,11 @@ def _last_leaf(element):
 
 
 def test_the_training_split_counts_the_module_gives():
-    """188 training descriptions state a way round; the 187 whose tree holds the step all give it
-    one: 20 a RecoveryNode's recovery ("if the robot is stuck, move it over to the hall's midpoint
-    and carry on from there"), 167 a Fallback's next child, 160 of which end where the part they
-    stand in for does."""
+    """96 training descriptions state a way round, and in each the step is there and has one,
+    a Fallback's next child that ends where the part it stands in for does (47 that drive alone,
+    49 a Sequence by way of another place)."""
     palettes = [find_palette("mobile_base"), find_palette("tabletop_manipulator")]
-    read = holding = with_way_round = same_end = recoveries = 0
+    read = holding = with_way_round = same_end = recoveries = alone = 0
     for line in Path("datasets/btgen-synth/train.jsonl").read_text(encoding="utf-8").splitlines():
         record = json.loads(line)
         description, names = parse_alpaca_input(record["input"])
@@ -105,8 +117,9 @@ def test_the_training_split_counts_the_module_gives():
         after = way_round(step)
         node = after.parent.children[after.parent.children.index(after) - 1]
         recoveries += after.parent.name == "RecoveryNode"
+        alone += not after.children
         same_end += text[_last_leaf(node).start:_last_leaf(node).end] == text[_last_leaf(after).start:_last_leaf(after).end]
-    assert (read, holding, with_way_round, same_end, recoveries) == (188, 187, 187, 160, 20)
+    assert (read, holding, with_way_round, same_end, recoveries, alone) == (96, 96, 96, 96, 0, 47)
 
 
 def _tree(body: str) -> str:
@@ -148,11 +161,14 @@ def test_only_the_door_part_of_a_longer_sequence_is_wrapped():
 
 def test_a_part_that_is_a_fallbacks_last_child_gets_the_way_round_after_it():
     text = _tree('    <Fallback>\n      <IsDoorOpen door="door_a"/>\n      <Sequence>\n'
-                 + DOOR.format(i="        ") + '        <GoToDock/>\n      </Sequence>\n    </Fallback>\n')
+                 + DOOR.format(i="        ") + '        <MoveTo location="packing"/>\n      </Sequence>\n    </Fallback>\n')
     prefix = detour_prefix(text, ["OpenDoor"], SETUPS)
-    assert prefix == text[:text.index("    </Fallback>\n  </BehaviorTree>") - 1] + "\n      <GoToDock/>"
-    door_alone = _tree('    <Sequence>\n      <GoToDock/>\n' + DOOR.format(i="      ") + '    </Sequence>\n')
-    assert detour_prefix(door_alone, ["OpenDoor"], SETUPS).endswith('<OpenDoor door="door_a"/>\n        ')
+    assert prefix == text[:text.index("    </Fallback>\n  </BehaviorTree>") - 1] + '\n      <MoveTo location="packing"/>'
+    # the door check alone (GoToDock is no drive of OpenDoor's set-up kind): the way round is its next child
+    for door_alone in (text.replace('<MoveTo location="packing"/>', "<GoToDock/>"),
+                       _tree('    <Sequence>\n      <GoToDock/>\n' + DOOR.format(i="      ") + '    </Sequence>\n')):
+        prefix = detour_prefix(door_alone, ["OpenDoor"], SETUPS)
+        assert prefix.endswith('<OpenDoor door="door_a"/>\n' + prefix.rsplit("\n", 2)[1].split("<")[0])
 
 
 def test_a_step_with_a_way_round_needs_no_other():
@@ -173,15 +189,17 @@ LEAVES = ['<MoveTo location="shelf_a"/>', '<MoveTo location="kitchen"/>', "<GoTo
 def test_any_sequence_round_a_door_gets_a_way_round_and_keeps_its_steps_in_order(before, after):
     """The door check anywhere in a top sequence: the closed prefix gives the door a way round; it
     keeps the old steps up to the end of the part in order, and the way round is the part's
-    drive through when it has one."""
+    drive through (a MoveTo right after it) when it has one."""
     lines = [f"      {leaf}\n" for leaf in before] + [DOOR.format(i="      ")] + [f"      {leaf}\n" for leaf in after]
     text = _tree("    <Sequence>\n" + "".join(lines) + "    </Sequence>\n")
-    closed = _closed(detour_prefix(text, ["OpenDoor"], SETUPS), None if after else "<Wait/>")
+    through = bool(after) and after[0].startswith("<MoveTo")
+    closed = _closed(detour_prefix(text, ["OpenDoor"], SETUPS), None if through else "<Wait/>")
     assert lacks_way_round(closed, ["OpenDoor"]) is None
     old = [text[e.start:e.end] for e in elements(text) if not e.children]
     new = [closed[e.start:e.end] for e in elements(closed) if not e.children]
-    kept = len(before) + 2 + (1 if after else 0)
-    assert new == old[:kept] + (old[kept - 1:kept] if after else ["<Wait/>"])
+    through = bool(after) and after[0].startswith("<MoveTo")   # the drive through: OpenDoor's set-up kind
+    kept = len(before) + 2 + through
+    assert new == old[:kept] + (old[kept - 1:kept] if through else ["<Wait/>"])
 
 
 def test_a_drive_is_a_part_on_its_own_and_a_recovery_node_is_a_way_round():
@@ -196,3 +214,20 @@ def test_a_drive_is_a_part_on_its_own_and_a_recovery_node_is_a_way_round():
     recovery = _tree('    <RecoveryNode number_of_retries="3">\n      <MoveTo location="loading"/>\n'
                      '      <Wait wait_duration="1"/>\n    </RecoveryNode>\n')
     assert detour_prefix(recovery, ["MoveTo"], SETUPS) is None
+
+
+@pytest.mark.parametrize("body", [
+    '<IfThenElse>\n<OpenDoor door="door_a"/>\n<MoveTo location="packing"/>\n<MoveTo location="shelf_a"/>\n</IfThenElse>\n',
+    '<RoundRobin>\n<OpenDoor door="door_a"/>\n<MoveTo location="packing"/>\n</RoundRobin>\n',
+    '<Sequence>\n<ForceSuccess>\n<OpenDoor door="door_a"/>\n</ForceSuccess>\n<MoveTo location="packing"/>\n</Sequence>\n',
+])
+def test_other_controls_that_go_on_when_the_step_fails_are_ways_round(body):
+    assert lacks_way_round(_tree(body), ["OpenDoor"]) is None
+
+
+def test_an_answer_not_written_one_element_per_line_gets_no_prefix():
+    text = '<root BTCPP_format="4"><BehaviorTree ID="MainTree"><Sequence><MoveTo location="door_a_west"/>' \
+           '<Fallback><IsDoorOpen door="door_a"/><OpenDoor door="door_a"/></Fallback><GoToDock/></Sequence>' \
+           '</BehaviorTree></root>'
+    assert lacks_way_round(text, ["OpenDoor"]) is not None
+    assert detour_prefix(text, ["OpenDoor"], SETUPS) is None

@@ -348,6 +348,17 @@ def test_a_step_without_the_way_round_the_description_gives_is_a_warning():
     assert "V125" not in validate_text(straight, palette, options=unlisted).codes()
     for description in (None, "Go to the packing station through door A; open it if it is shut."):
         assert validate_text(straight, palette, options=ValidationOptions(description=description)).warnings == []
+    # a Fallback round the SubTree that opens the door covers the door's steps
+    called = ('<root BTCPP_format="4" main_tree_to_execute="Main">\n<BehaviorTree ID="Main">\n<Fallback>\n'
+              '<SubTree ID="Door"/>\n<MoveTo location="packing"/>\n</Fallback>\n</BehaviorTree>\n'
+              '<BehaviorTree ID="Door">\n<Sequence>\n' + door + '<MoveTo location="packing"/>\n</Sequence>\n'
+              '</BehaviorTree>\n</root>')
+    report = validate_text(called, palette, options=ValidationOptions(description=words))
+    assert report.valid and report.warnings == [], [d.format() for d in report.diagnostics]
+    [warning] = validate_text(called.replace('<Fallback>\n<SubTree ID="Door"/>\n<MoveTo location="packing"/>\n'
+                                             '</Fallback>', '<SubTree ID="Door"/>'), palette,
+                              options=ValidationOptions(description=words)).warnings
+    assert warning.code == "V125" and warning.path.startswith("Door/")
 
 
 def test_a_retry_the_description_does_not_state_is_a_warning():

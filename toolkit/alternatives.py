@@ -33,8 +33,9 @@ from typing import Callable, Iterable, Mapping, TypeVar
 
 #: controls whose later children are tried when the one before failed
 FALLBACKS = frozenset({"Fallback", "ReactiveFallback", "AsyncFallback"})
-#: controls that go on with a later child when an earlier one fails (Nav2's RecoveryNode: its recovery)
-WAYS_ROUND = FALLBACKS | {"RecoveryNode"}
+#: controls that go on with a later child when an earlier one fails (Nav2's RecoveryNode: its
+#: recovery; RoundRobin: the next child)
+WAYS_ROUND = FALLBACKS | {"RecoveryNode", "RoundRobin"}
 #: controls whose second and third children are run one instead of the other, after the first
 CONDITIONALS = frozenset({"IfThenElse", "WhileDoElse"})
 #: controls whose children (from the one numbered here on) are alternatives to each other
@@ -118,8 +119,10 @@ def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str]
     """For each of ``names`` in turn that some element under ``roots`` is (by ``tag_of``) and none
     of those has a way round, the first such element, in document order. An element has a way
     round when it, or an element around it, is a child of a Fallback before that Fallback's last
-    child (when it fails, the Fallback goes on), or the first child of Nav2's ``RecoveryNode``
-    (when it fails, the recovery runs). Generic over the tree type, as :func:`earlier_starts` is."""
+    child (when it fails, the Fallback goes on; :data:`WAYS_ROUND`), the first child of an
+    ``IfThenElse`` or ``WhileDoElse`` with an else branch, or the child of a ``ForceSuccess`` (the
+    tree goes on either way). Generic over the tree type, as :func:`earlier_starts` is; a tree
+    type whose SubTree elements lead on to the tree they call (``children_of``) is followed into it."""
     found: dict[str, list[bool]] = {}
     first: dict[str, Element] = {}
 
@@ -130,8 +133,17 @@ def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str]
             first.setdefault(tag, element)
         children = children_of(element)
         for at, child in enumerate(children):
-            visit(child, covered or (tag in WAYS_ROUND and at < len(children) - 1))
+            visit(child, covered or _stands_in(tag, at, len(children)))
 
     for root in roots:
         visit(root, False)
     return [first[name] for name in names if name in found and not any(found[name])]
+
+
+def _stands_in(tag: str, at: int, count: int) -> bool:
+    """Does the control ``tag`` go on when its child number ``at`` (of ``count``) fails?"""
+    if tag in WAYS_ROUND:
+        return at < count - 1
+    if tag in CONDITIONALS:
+        return at == 0 and count == 3
+    return tag == "ForceSuccess"

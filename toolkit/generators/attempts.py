@@ -110,10 +110,11 @@ def _stems(text: str) -> set[str]:
 _STOP_STEMS = frozenset(_stem(word) for text in _STOP_WORDS for word in tokens(text))
 
 
-def leaf_words(actions: Sequence, kinds=("action", "condition")) -> dict[str, set[str]]:
+def leaf_words(actions: Sequence, kinds=("action", "condition"), text_of=None) -> dict[str, set[str]]:
     """The offered leaves of ``kinds``, each with the stemmed content words of its name and
-    palette description: what a sentence that speaks of it shares with it (:func:`spoken_of`)."""
-    return {a.name: _stems(getattr(a, "description", "") or "") | _stems(a.name)
+    palette description (or of ``text_of(action)``): what a sentence that speaks of it shares with
+    it (:func:`spoken_of`)."""
+    return {a.name: _stems(text_of(a) if text_of else getattr(a, "description", "") or "") | _stems(a.name)
             for a in actions if getattr(a, "kind", "action") in kinds}
 
 

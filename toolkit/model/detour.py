@@ -2,22 +2,24 @@
 opened as the first child of a new ``Fallback`` whose next child is the way round.
 
 :func:`toolkit.generators.detours.detour_targets` reads which steps those are. A step has a way
-round when it, or an element around it, is a child of a ``Fallback`` before that Fallback's last
-child, or the first child of a ``RecoveryNode`` (:func:`lacks_way_round`): then its failure is not the end of the tree. One element of the
+round when it, or an element around it, is a child of a ``Fallback`` (or ``RoundRobin``) before
+its last child, the first child of a ``RecoveryNode`` or of an ``IfThenElse`` with an else branch,
+or the child of a ``ForceSuccess`` (:func:`toolkit.alternatives.without_way_round`,
+:func:`lacks_way_round`): then its failure is not the end of the tree. One element of the
 step with a way round is enough, since the way round's own drive has none and needs none. A
 Fallback around the door check alone (``Fallback[IsDoorOpen, OpenDoor]``) is no way round: there
 the door is the last child.
 
 For an answer without one, :func:`detour_prefix` takes the part that tries the step: the element
-around it that is a step of a sequence (the door check), for a step that has a set-up (the palette's
-``after``: ``OpenDoor`` after a ``MoveTo``), with the step before it when that is a leaf of the
-set-up (the drive up to the door) and the step after it when that is a leaf (the drive through).
-A step with no set-up, such as a drive, is a part on its own. A part that is all of its sequence is that sequence. The
+around it that is a step of a sequence (the door check), with the steps before and after it that are
+leaves of the step's set-up (the palette's ``after``: ``OpenDoor`` after a ``MoveTo``), the drive
+up to the door and the drive through it. A step with no set-up, such as a drive, is a part on its
+own. A part that is all of its sequence is that sequence. The
 prefix is the answer up to the part, then a ``<Fallback>`` (around a ``<Sequence>`` for a part of
 several steps), the part indented to match, and the Fallback's next child, the part's drive
 through, when it has one; else the model writes it from the line break on, as it writes every
-element, and the grammar gives a Fallback a second child. Of the 167 training trees whose stated way round is a Fallback's next
-child, 160 end it where the part ends (67 with that drive alone, 93 by way of another place first), and
+element, and the grammar gives a Fallback a second child. All 96 training trees with a stated way round end it where the part
+ends (47 with that drive alone, 49 by way of another place first), and
 the benchmark's "go round by the north passage" names no place to drive to: the planner finds the
 long way. Where the part is a Fallback's last child already, the way round goes after it, as that
 Fallback's next child; where it is the door check alone, as the door check's next child. Either
@@ -25,7 +27,9 @@ way no new level of nesting is opened, which the grammar's depth limit may refus
 
 Decoded from there (:meth:`~toolkit.model.decode.Decoder.sample`'s ``prefix``), the model closes
 the way round or goes on with it, and then goes on as the old answer drafts it. A way round by way
-of a named place is left to a further child of the model's, if it writes one.
+of a named place is left to a further child of the model's, if it writes one. The answer's text is
+read as the model writes it, one element per line (else no prefix is made), and SubTrees are not
+followed: the embedded model writes one tree.
 """
 
 from __future__ import annotations
@@ -106,7 +110,8 @@ def detour_prefix(text: str, names, after: dict | None = None) -> str | None:
     first, last = at, at
     if at > 0 and siblings[at - 1].name in (after or {}).get(step.name, {}) and not siblings[at - 1].children:
         first = at - 1
-    if at + 1 < len(siblings) and (after or {}).get(step.name) and not siblings[at + 1].children:
+    if at + 1 < len(siblings) and siblings[at + 1].name in (after or {}).get(step.name, {}) \
+            and not siblings[at + 1].children:
         last = at + 1
     if first == 0 and last == len(siblings) - 1:
         first_element = last_element = sequence
@@ -115,6 +120,8 @@ def detour_prefix(text: str, names, after: dict | None = None) -> str | None:
     # the way round goes where the part went: its drive through, when it ends with one
     drive = text[siblings[last].start:siblings[last].end] if last > at else ""
     indent = text[first_element.line_start:first_element.start]
+    if indent.strip():
+        return None   # not one element per line: nothing to indent to
     # where the Fallback has its two children already, the next line's indentation is written too:
     # left at the last child's end, the model closes the Fallback
     if first_element is last_element and first_element.parent.name in FALLBACKS:

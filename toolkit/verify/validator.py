@@ -380,22 +380,29 @@ class _Checker:
     def check_detour_stated(self) -> None:
         """A step that the description says may fail and have a way round ("if it's jammed, go round
         by the north passage instead"), in none of whose elements it has one (V125, a warning at
-        its first element: no Fallback goes on when it fails). The steps are the palette's actions,
-        those of the action list when there is one (:func:`~toolkit.generators.detours.detour_targets`)."""
+        its first element: nothing goes on when it fails). The steps are the palette's actions,
+        those of the action list when there is one (:func:`~toolkit.generators.detours.detour_targets`);
+        the main tree is read, and the trees its SubTrees call."""
         from ..alternatives import without_way_round
         from ..generators.detours import detour_targets
 
         offered = [model for name, model in self.palette.nodes.items()
                    if self.options.actions is None or name in self.options.actions]
         targets = detour_targets(self.options.description or "", offered)
-        if not targets:
-            return
-        roots = [child for tree in self.doc.trees for child in tree.children]
-        lacking = without_way_round(roots, lambda node: node.type_id, lambda node: node.children, targets)
+        trees = {tree.id: tree.root for tree in self.doc.trees if tree.id and tree.root is not None}
+        main = trees.get(self.main_tree_id()) or (self.doc.trees[0].root if self.doc.trees else None)
+        if not targets or main is None or any(d.code == "V108" for d in self.out):
+            return   # nothing to check, or SubTrees that call each other round
+
+        def children_of(node: Node) -> list[Node]:
+            # a SubTree leads on to the tree it calls: a Fallback round the call covers its steps
+            return [trees[node.type_id]] if node.is_subtree and node.type_id in trees else node.children
+
+        lacking = without_way_round([main], lambda node: node.type_id, children_of, targets)
         paths = {id(node): path for node, path in self.doc.walk()}
         for node in lacking:
-            self.warn("V125", f"the description gives {node.type_id} a way round, but no Fallback goes on "
-                              f"when it fails", node.line, paths.get(id(node)), hint=CODES_HINT["V125"])
+            self.warn("V125", f"the description gives {node.type_id} a way round, but the tree does not go "
+                              f"on when it fails", node.line, paths.get(id(node)), hint=CODES_HINT["V125"])
 
     def check_stated_default(self, type_id: str, port, node: Node, path: str) -> None:
         """A port with a unit left out, whose default is none of the quantities the description
