@@ -113,7 +113,6 @@ def describe(leaf_text: str, parent: str) -> str:
     return f"this alternative begins with {leaf_text}, as the one before it did, which has just failed"
 
 
-
 def without_way_round(roots: Iterable[Element], tag_of: Callable[[Element], str],
                       children_of: Callable[[Element], list], names) -> list[Element]:
     """For each of ``names`` in turn that some element under ``roots`` is (by ``tag_of``) and none
