@@ -2,18 +2,18 @@
 the north passage instead".
 
 An operator who says that a step may not work and what to do then asks for an alternative, and
-BT.CPP's way of saying it is a ``Fallback`` whose first child holds the step and whose next child
-is the way round. The training split says it of doors and drives ("if it cannot be opened, get to
-the kitchen the long way round instead", "when the direct way is blocked, take the route past the
-reception desk instead"): 96 of its descriptions say it in the words read here, and in each tree
-the step is there with a way round, a Fallback's next child (``tests/test_detours.py``). The benchmark says "jammed" and "will not
-open" of door A and the meeting room door (``nav-medium-01``, ``nav-medium-06``, ``nav-hard-02``,
-``nav-hard-09``), words the training split does not use for it, and the small model writes the
-door check and the drive with no way round: the robot stops at a jammed door. So the generator
-gives such a tree a second go with the part that tries the door opened as the first child of a new
-Fallback (:func:`toolkit.model.detour.detour_prefix`). Two more tasks say it of a drive ("if the
-east end of the hallway turns out to be blocked, go into the open-plan room and on to the kitchen
-from there", ``nav-medium-10``; ``nav-hard-10``).
+BT.CPP's way of saying it is a ``Fallback`` whose first child holds the step and whose next child is
+the way round. The training split says it of doors and drives ("if it cannot be opened, get to the
+kitchen the long way round instead", "when the direct way is blocked, take the route past the
+reception desk instead"): 96 of its descriptions say it in the words read here, and in each tree the
+step is there with a way round, a Fallback's next child (``tests/test_detours.py``). The benchmark
+says "jammed" and "will not open" of door A and the meeting room door (``nav-medium-01``,
+``nav-medium-06``, ``nav-hard-02``, ``nav-hard-09``), words the training split does not use for it,
+and the small model writes the door check and the drive with no way round: the robot stops at a
+jammed door. So the generator gives such a tree a second go with the part that tries the door opened
+as the first child of a new Fallback (:func:`toolkit.model.detour.detour_prefix`). Two more tasks
+say it of a drive ("if the east end of the hallway turns out to be blocked, go into the open-plan
+room and on to the kitchen from there", ``nav-medium-10``; ``nav-hard-10``).
 
 A sentence (or a clause between ``. ; : ! ?``) is read when a clause in it that opens with "if",
 "when", "whenever", "should" or "in case" says that something fails ("jammed", "stuck", "will
@@ -73,8 +73,7 @@ def _failure_words(action) -> str:
 def detour_targets(description: str, actions: Sequence) -> list[str]:
     """The offered actions that ``description`` says may fail and have a way round (see the
     module), sentence by sentence, in the order offered; empty when it says so of none."""
-    failing = [a for a in actions if getattr(a, "kind", "action") == "action"
-               and _CAN_FAIL in (getattr(a, "description", "") or "")]
+    failing = [a for a in actions if _CAN_FAIL in (getattr(a, "description", "") or "")]
     # "the robot" is every mobile action's subject ("FAILURE if the robot is not docked"), no step's own word
     words = {name: own - _EVERY_STEP for name, own in leaf_words(failing, ("action",), _failure_words).items()}
     targets: list[str] = []

@@ -12,18 +12,18 @@ the door is the last child.
 
 For an answer without one, :func:`detour_prefix` takes the part that tries the step: the element
 around it that is a step of a sequence (the door check), with the steps before and after it that are
-leaves of the step's set-up (the palette's ``after``: ``OpenDoor`` after a ``MoveTo``), the drive
-up to the door and the drive through it. A step with no set-up, such as a drive, is a part on its
-own. A part that is all of its sequence is that sequence. The
-prefix is the answer up to the part, then a ``<Fallback>`` (around a ``<Sequence>`` for a part of
-several steps), the part indented to match, and the Fallback's next child, the part's drive
-through, when it has one; else the model writes it from the line break on, as it writes every
-element, and the grammar gives a Fallback a second child. All 96 training trees with a stated way round end it where the part
-ends (47 with that drive alone, 49 by way of another place first), and
-the benchmark's "go round by the north passage" names no place to drive to: the planner finds the
-long way. Where the part is a Fallback's last child already, the way round goes after it, as that
-Fallback's next child; where it is the door check alone, as the door check's next child. Either
-way no new level of nesting is opened, which the grammar's depth limit may refuse.
+leaves of the step's set-up (the palette's ``after``: ``OpenDoor`` after a ``MoveTo``), the drive up
+to the door and the drive through it. A step with no set-up, such as a drive, is a part on its own.
+A part that is all of its sequence is that sequence. The prefix is the answer up to the part, then a
+``<Fallback>`` (around a ``<Sequence>`` for a part of several steps), the part indented to match,
+and the Fallback's next child, the part's drive through, when it has one; else the model writes it
+from the line break on, as it writes every element, and the grammar gives a Fallback a second child.
+All 96 training trees with a stated way round end it where the part ends (47 with that drive alone,
+49 by way of another place first), and the benchmark's "go round by the north passage" names no
+place to drive to: the planner finds the long way. Where the part is a Fallback's last child
+already, the way round goes after it, as that Fallback's next child; where it is the door check
+alone, as the door check's next child. Either way no new level of nesting is opened, which the
+grammar's depth limit may refuse.
 
 Decoded from there (:meth:`~toolkit.model.decode.Decoder.sample`'s ``prefix``), the model closes
 the way round or goes on with it, and then goes on as the old answer drafts it. A way round by way
